@@ -1,0 +1,90 @@
+"""Writing rendered frames to disk: animated GIFs of rollouts and single PNG snapshots.
+
+Pillow is an optional dependency (the ``media`` extra) and is imported only when a file is written.
+Files are written atomically: to a temporary file in the target directory, then ``os.replace``d onto
+the target, so a reader (a docs build, a browser) never sees a half-written image.
+"""
+
+from __future__ import annotations
+
+import os
+import secrets
+from collections.abc import Sequence
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+__all__ = ["save_gif", "save_png"]
+
+# GIF frame delays are stored in hundredths of a second, so faster rates cannot be represented.
+MAX_GIF_FPS = 100
+# Created with the usual permissions (minus the umask), unlike tempfile's owner-only 0o600.
+_FILE_MODE = 0o666
+
+
+def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: int) -> Path:
+    """Writes ``frames`` (``uint8`` ``HxWx3``, all the same shape) as a GIF looping forever.
+
+    Pillow merges consecutive identical frames into one frame with the summed delay, so the file may
+    hold fewer frames than given while playing for the same time. Returns the path written.
+    """
+    if isinstance(fps, bool) or not isinstance(fps, int) or not 0 < fps <= MAX_GIF_FPS:
+        raise ValueError(f"fps must be an int in 1..{MAX_GIF_FPS} (GIF delays are in 1/100 s), got {fps!r}")
+    arrays = _validate_frames(frames)
+    image_module = _import_pil()
+    images = [image_module.fromarray(frame, mode="RGB") for frame in arrays]
+    duration_ms = round(1000 / fps)
+    return _write_atomically(
+        Path(path),
+        lambda fh: images[0].save(
+            fh, format="GIF", save_all=True, append_images=images[1:], duration=duration_ms, loop=0
+        ),
+    )
+
+
+def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:
+    """Writes one ``uint8`` ``HxWx3`` frame as a PNG. Returns the path written."""
+    (array,) = _validate_frames([frame])
+    image = _import_pil().fromarray(array, mode="RGB")
+    return _write_atomically(Path(path), lambda fh: image.save(fh, format="PNG"))
+
+
+def _validate_frames(frames: Sequence[np.ndarray]) -> list[np.ndarray]:
+    arrays = [np.asarray(frame) for frame in frames]
+    if not arrays:
+        raise ValueError("frames must not be empty")
+    for index, array in enumerate(arrays):
+        if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] != 3:
+            raise ValueError(
+                f"frame {index} must be a uint8 array of shape (H, W, 3), "
+                f"got dtype {array.dtype} and shape {array.shape}"
+            )
+    shapes = {array.shape for array in arrays}
+    if len(shapes) != 1:
+        raise ValueError(f"all frames must have the same shape, got {sorted(shapes)}")
+    # Pillow reads the buffer directly and needs it C-contiguous (a sliced frame may not be).
+    return [np.ascontiguousarray(array) for array in arrays]
+
+
+def _import_pil() -> ModuleType:
+    try:
+        from PIL import Image
+    except ImportError as error:
+        raise ImportError('Writing GIF/PNG files needs Pillow: pip install "mo-lcs-envs[media]"') from error
+    return Image
+
+
+def _write_atomically(path: Path, write: Any) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
+    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, _FILE_MODE)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    return path
