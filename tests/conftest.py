@@ -1,0 +1,26 @@
+"""Shared fixtures: headless rendering and the ids of the package."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+
+import gymnasium as gym
+
+import mo_lcs_envs
+
+
+def package_ids() -> list[str]:
+    """Every id registered by this package (read from Gymnasium's registry, so new envs join the suite)."""
+    return sorted(
+        env_id
+        for env_id, spec in gym.registry.items()
+        if isinstance(spec.entry_point, str) and spec.entry_point.startswith("mo_lcs_envs.")
+    )
+
+
+PACKAGE_IDS = package_ids()
+assert set(PACKAGE_IDS) == set(mo_lcs_envs.ENV_IDS), "the registry and ENV_TABLE disagree"

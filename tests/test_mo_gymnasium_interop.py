@@ -1,0 +1,68 @@
+"""MO-Gymnasium's wrappers and vector env run over our envs."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import mo_gymnasium
+import numpy as np
+import pytest
+from mo_gymnasium.wrappers import LinearReward, MORecordEpisodeStatistics
+from mo_gymnasium.wrappers.vector import MOSyncVectorEnv
+
+import mo_lcs_envs  # noqa: F401
+
+IDS = ["MOMaze4-v0", "MODeepSeaTreasure-v0", "MOMultiMaze-v0", "MOMountainCarZeroThrottle-v0"]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_linear_reward(env_id):
+    weights = np.array([0.25, 0.75], dtype=np.float32)
+    env = LinearReward(mo_gymnasium.make(env_id), weight=weights)
+    env.reset(seed=0)
+    for _ in range(30):
+        _, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert np.isscalar(reward) or np.ndim(reward) == 0
+        np.testing.assert_allclose(reward, np.dot(weights, info["vector_reward"]), rtol=1e-6)
+        if terminated or truncated:
+            env.reset()
+
+
+@pytest.mark.parametrize("env_id", IDS[:3])
+def test_record_episode_statistics(env_id):
+    env = MORecordEpisodeStatistics(mo_gymnasium.make(env_id), gamma=0.9)
+    env.reset(seed=0, options={"start": env.unwrapped.open_cells[0]})
+    total = np.zeros(2, dtype=np.float32)
+    for _ in range(200):
+        _, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        total += reward
+        if terminated or truncated:
+            episode = info["episode"]
+            np.testing.assert_allclose(episode["r"], total)
+            assert episode["r"].shape == (2,) and episode["dr"].shape == (2,)
+            assert episode["l"] == -total[0]  # one -1 per step
+            break
+    else:
+        pytest.fail("no episode ended")
+
+
+def test_sync_vector_env():
+    envs = MOSyncVectorEnv([lambda: mo_gymnasium.make("MOMaze4-v0") for _ in range(3)])
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (3, 16)
+    ended = np.zeros(3, dtype=bool)
+    episodes = 0
+    for _ in range(200):
+        obs, rewards, terminated, truncated, _ = envs.step(envs.action_space.sample())
+        assert rewards.shape == (3, 2) and obs.shape == (3, 16)
+        # Gymnasium 1.x autoresets on the step after an episode ends, with a zero reward
+        np.testing.assert_array_equal(rewards[:, 0], np.where(ended, 0.0, -1.0))
+        ended = terminated | truncated
+        episodes += int(ended.sum())
+    assert episodes > 3
+    envs.close()
+
+
+def test_gymnasium_vector_env_with_vector_rewards_is_not_our_contract():
+    """Gymnasium's own SyncVectorEnv expects scalar rewards; MOSyncVectorEnv is the one to use."""
+    env = gym.make("MOMaze4-v0")
+    assert env.unwrapped.reward_space.shape == (2,)
