@@ -74,7 +74,9 @@ def main() -> None:
     t_theirs = min(render_seconds(theirs_r, args.renders) for _ in range(3))
     render_ratio = t_ours / t_theirs
     print(f"rgb_array render: {OURS} {t_ours * 1e3:.3f} ms, {ANCHOR} {t_theirs * 1e3:.3f} ms")
-    print(f"RENDER RATIO ours/anchor = {render_ratio:.3f}  (target <= 0.1: {'PASS' if render_ratio <= 0.1 else 'FAIL'})")
+    print(
+        f"RENDER RATIO ours/anchor = {render_ratio:.3f}  (target <= 0.1: {'PASS' if render_ratio <= 0.1 else 'FAIL'})"
+    )
 
 
 if __name__ == "__main__":

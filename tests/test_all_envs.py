@@ -82,7 +82,7 @@ def test_random_rollouts_rewards_inside_reward_space(env_id):
     obs, _ = env.reset(seed=1)
     episodes = 0
     for _ in range(3000):
-        obs, reward, terminated, truncated, info = env.step(int(rng.integers(env.action_space.n)))
+        obs, reward, terminated, truncated, _ = env.step(int(rng.integers(env.action_space.n)))
         assert_reward(env, reward)
         assert env.observation_space.contains(obs)
         if terminated or truncated:

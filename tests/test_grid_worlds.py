@@ -15,7 +15,7 @@ from helpers import bfs_paths
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import mo_lcs_envs  # noqa: F401
+import mo_lcs_envs
 from mo_lcs_envs.core.cells import SYMBOL_CODES
 
 GRID_IDS = [i for i in mo_lcs_envs.ENV_IDS if "MountainCar" not in i]
@@ -71,7 +71,7 @@ def test_dst_treasure_sets():
     assert sorted(custom.final_cells.values()) == list(range(1, 11))
     # every cell below a treasure in its column is rock
     layout = custom.layout
-    for (r, c) in custom.final_cells:
+    for r, c in custom.final_cells:
         assert all(layout[below][c] == "#" for below in range(r + 1, len(layout)))
 
 
@@ -99,15 +99,14 @@ def test_rock_and_outside_read_as_wall():
     env = gym.make("MODeepSeaTreasure-v0", obs_mode="neighbors").unwrapped
     _, info = env.reset(options={"start": (0, 0)})
     assert info["neighbors"] == "TTTT.TF."
-    _, info = env.reset(options={"start": (3, 3)})  # SW of (3,3) is rock (4,2)
-    assert info["neighbors"] == ".....TFF".replace(".....", info["neighbors"][:5])
-    assert "#" not in info["neighbors"]
+    _, info = env.reset(options={"start": (3, 3)})  # W is treasure (3, 2), SW rock (4, 2), S and SE treasures
+    assert info["neighbors"] == "...F.TFF"
 
 
 @pytest.mark.parametrize("mode", ["position", "index"])
 def test_position_and_index_modes(mode):
     env = gym.make("MOMaze5-v0", obs_mode=mode)
-    obs, info = env.reset(options={"start": (3, 4)})
+    obs, _ = env.reset(options={"start": (3, 4)})
     if mode == "position":
         assert env.observation_space == gym.spaces.MultiDiscrete([9, 9])
         assert obs.dtype == np.int64 and obs.tolist() == [3, 4]
@@ -168,10 +167,10 @@ def test_reset_start_option_and_start_kwarg():
 def test_rewards_and_termination():
     env = gym.make("MOMaze4-v0")
     env.reset(options={"start": (2, 6)})
-    obs, reward, terminated, truncated, info = env.step(0)  # north into F
+    _, reward, terminated, truncated, info = env.step(0)  # north into F
     assert reward.tolist() == [-1.0, 30.0] and terminated and not truncated and info["cell"] == (1, 6)
     env.reset(options={"start": (6, 2)})
-    obs, reward, terminated, _, _ = env.step(3)  # west into G
+    _, reward, terminated, _, _ = env.step(3)  # west into G
     assert reward.tolist() == [-1.0, 100.0] and terminated
     env.reset(options={"start": (4, 3)})
     _, reward, terminated, _, _ = env.step(0)
@@ -188,7 +187,7 @@ def test_time_limit_truncates():
 
 def test_returned_arrays_are_fresh():
     env = gym.make("MOMaze4-v0")
-    obs, _ = env.reset(seed=0)
+    env.reset(seed=0)
     obs2, reward, *_ = env.step(0)
     obs2[:] = 1
     reward[:] = 99
@@ -311,11 +310,7 @@ def independent_front(layout, names, source, values, gamma):
         d, v = len(path), values[final]
         time = -d if gamma == 1 else -sum(gamma**t for t in range(d))
         returns.append((time, v * gamma ** (d - 1)))
-    kept = {
-        p
-        for p in returns
-        if not any(q[0] >= p[0] and q[1] >= p[1] and q != p for q in returns)
-    }
+    kept = {p for p in returns if not any(q[0] >= p[0] and q[1] >= p[1] and q != p for q in returns)}
     return np.array(sorted(kept))
 
 
@@ -335,7 +330,9 @@ def test_maze4_front_by_hand():
     env = gym.make("MOMaze4-v0").unwrapped
     # from (1, 4): F (30) is 2 steps east, G (100) is 9 steps away (south-west round the walls)
     front = env.pareto_front(start=(1, 4))
-    np.testing.assert_array_equal(front, [[-len(bfs_paths(env.layout, env.action_names, (1, 4))[(6, 1)]), 100], [-2, 30]])
+    np.testing.assert_array_equal(
+        front, [[-len(bfs_paths(env.layout, env.action_names, (1, 4))[(6, 1)]), 100], [-2, 30]]
+    )
     assert front[0, 0] < -2
 
 

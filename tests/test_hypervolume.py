@@ -63,9 +63,7 @@ def test_hypervolume_errors():
 @given(st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6), st.integers(0, 3)), min_size=1, max_size=15))
 def test_non_dominated_against_brute_force(points):
     array = np.array(points, dtype=float)
-    expected = {
-        tuple(p) for p in array if not any(np.all(q >= p) and np.any(q > p) for q in array)
-    }
+    expected = {tuple(p) for p in array if not any(np.all(q >= p) and np.any(q > p) for q in array)}
     got = non_dominated(array)
     assert {tuple(p) for p in got} == expected and len(got) == len(expected)
 
@@ -76,4 +74,9 @@ def test_ccs_two_and_three_objectives():
     ccs = convex_coverage_set(front)
     assert {tuple(p) for p in ccs} == {(0, 10), (4, 9), (6, 6), (10, 0)}
     three = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [0.3, 0.3, 0.3], [0.4, 0.4, 0.4]])
-    assert {tuple(p) for p in convex_coverage_set(three)} == {(1, 0, 0), (0, 1, 0), (0, 0, 1), (0.4, 0.4, 0.4)}
+    assert {tuple(p) for p in convex_coverage_set(three)} == {
+        (1, 0, 0),
+        (0, 1, 0),
+        (0, 0, 1),
+        (0.4, 0.4, 0.4),
+    }

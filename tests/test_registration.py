@@ -31,7 +31,7 @@ SPEC_IDS = {
 def test_table_has_every_spec_id_once():
     ids = [row.id for row in ENV_TABLE]
     assert len(ids) == len(set(ids))
-    assert SPEC_IDS <= set(ids)
+    assert set(ids) >= SPEC_IDS
     assert tuple(ids) == mo_lcs_envs.ENV_IDS
 
 

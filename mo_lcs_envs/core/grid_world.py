@@ -92,28 +92,36 @@ class GridWorld(gym.Env):
         self._layout = check_layout(layout)
         self._obs_mode = observations.check_obs_mode(obs_mode)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
         self.render_mode = render_mode
         self.n_rows, self.n_cols = len(self._layout), len(self._layout[0])
 
-        self._final_values = {tuple(map(int, c)): float(v) for c, v in final_values.items()}
-        finals_in_map = {(r, c) for r, row in enumerate(self._layout) for c, ch in enumerate(row) if ch in Cell.FINALS}
+        self._final_values: dict[Position, float] = {
+            (int(c[0]), int(c[1])): float(v) for c, v in final_values.items()
+        }
+        finals_in_map = {
+            (r, c) for r, row in enumerate(self._layout) for c, ch in enumerate(row) if ch in Cell.FINALS
+        }
         if set(self._final_values) != finals_in_map:
             raise ValueError(
                 f"final_values must give a value for exactly the final cells {sorted(finals_in_map)}, "
                 f"got {sorted(self._final_values)}"
             )
-        self._open_cells = tuple(
+        self._open_cells: tuple[Position, ...] = tuple(
             (r, c) for r, row in enumerate(self._layout) for c, ch in enumerate(row) if ch == Cell.OPEN
         )
         # States are every passable cell: the open cells first, then the final (terminal) ones.
-        self._cells: tuple[Position, ...] = self._open_cells + tuple(sorted(self._final_values))
+        self._cells = self._open_cells + tuple(sorted(self._final_values))
         self._state_of = {cell: s for s, cell in enumerate(self._cells)}
         self._moves = tuple(moves)
         self.action_names = tuple(action_names)
 
         self._bits = observations.bits_per_cell(self._layout)
-        self.observation_space = observations.observation_space(self._obs_mode, (self.n_rows, self.n_cols), self._bits)
+        self.observation_space = observations.observation_space(
+            self._obs_mode, (self.n_rows, self.n_cols), self._bits
+        )
         self.action_space = spaces.Discrete(len(self._moves))
         self._n_actions = len(self._moves)
 
@@ -126,8 +134,10 @@ class GridWorld(gym.Env):
             dtype=np.float32,
         )
 
-        self._fixed_start = None if fixed_start is None else self._checked_open_cell(fixed_start, "fixed_start")
-        self._start_rule = self._checked_start(start)
+        self._fixed_start = (
+            None if fixed_start is None else self._checked_open_cell(fixed_start, "fixed_start")
+        )
+        self._start_cell = self._checked_start(start)  # None: uniform over the open cells
 
         self._build_tables()
         self._state: int | None = None
@@ -154,6 +164,14 @@ class GridWorld(gym.Env):
     def symbol_codes(self) -> Mapping[str, int]:
         """The fixed "neighbors" code table of the grid family (rock reads as ``T``)."""
         return SYMBOL_CODES
+
+    @property
+    def fixed_start(self) -> Position | None:
+        """The fixed start cell (DST's surface ``(0, 0)``, or a ``start=`` cell); ``None`` if there is none.
+
+        ``pareto_front()`` without ``start`` uses it, even when the episodes themselves start at random.
+        """
+        return self._fixed_start
 
     @property
     def obs_mode(self) -> str:
@@ -229,10 +247,10 @@ class GridWorld(gym.Env):
         start = None if options is None else options.get("start")
         if start is not None:
             cell = self._checked_open_cell(start, 'options["start"]')
-        elif self._start_rule == "random":
+        elif self._start_cell is None:
             cell = self._open_cells[int(self.np_random.integers(len(self._open_cells)))]
         else:
-            cell = self._start_rule
+            cell = self._start_cell
         self._state = self._state_of[cell]
         if self.render_mode == "human":
             self.render()
@@ -288,9 +306,14 @@ class GridWorld(gym.Env):
         return self._renderer
 
     def _build_tables(self) -> None:
-        self._obs = [observations.encode(self._obs_mode, self._layout, cell, self._bits) for cell in self._cells]
+        self._obs = [
+            observations.encode(self._obs_mode, self._layout, cell, self._bits) for cell in self._cells
+        ]
         self._obs_is_int = self._obs_mode == "index"
-        self._info = [{"cell": cell, "neighbors": observations.neighbor_chars(self._layout, cell)} for cell in self._cells]
+        self._info = [
+            {"cell": cell, "neighbors": observations.neighbor_chars(self._layout, cell)}
+            for cell in self._cells
+        ]
         rewards = []
         for cell in self._cells:
             reward = np.array([-1.0, self._final_values.get(cell, 0.0)], dtype=np.float32)
@@ -362,15 +385,17 @@ class GridWorld(gym.Env):
             )
         return (r, c)
 
-    def _checked_start(self, start: Any) -> str | Position:
+    def _checked_start(self, start: Any) -> Position | None:
         if isinstance(start, str):
             if start not in START_RULES:
                 raise ValueError(f"start must be one of {START_RULES} or a (row, col) cell, got {start!r}")
             if start == "fixed":
                 if self._fixed_start is None:
-                    raise ValueError(f"start='fixed' needs a fixed start cell, which {type(self).__name__} has not")
+                    raise ValueError(
+                        f"start='fixed' needs a fixed start cell, which {type(self).__name__} has not"
+                    )
                 return self._fixed_start
-            return start
+            return None
         cell = self._checked_open_cell(start, "start")
         self._fixed_start = cell
         return cell

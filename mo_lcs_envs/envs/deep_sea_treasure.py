@@ -26,7 +26,7 @@ class MODeepSeaTreasure(GridWorld):
     """Deep Sea Treasure: a submarine trades the time it dives against the value of the treasure it finds.
 
     ## Description
-    The classic MORL benchmark of Vamplew et al. (2011), as used in thesis §4.5.1: an 11x10 sea whose
+    The classic MORL benchmark of Vamplew et al. (2011), as used in thesis §4.5.2: an 11x10 sea whose
     floor (`#`, rock) descends to the right, with ten treasures `F` at the bottom of the columns. The
     deeper a treasure, the more it is worth and the longer the dive. `treasures=` selects the values:
 

@@ -96,7 +96,8 @@ class MOMaze(GridWorld):
     Computed from the map for every open cell and any `gamma` in (0, 1]: the shortest path of `d` steps
     to each final cell of value `v` returns `[-(1 - gamma**d) / (1 - gamma), v * gamma**(d - 1)]`
     (`[-d, v]` for `gamma = 1`); the non-dominated ones form `env.unwrapped.pareto_front(gamma, start)`.
-    From most cells the front has two points, the near small treasure and the far large one.
+    Where the small treasure is the nearer one, the front has two points (near and small, far and large);
+    from cells nearer to the large treasure it dominates alone and the front is one point.
 
     ## Version History
     - v0: initial release
@@ -121,7 +122,12 @@ class MOMaze(GridWorld):
         self.final_rewards = tuple(values.values())
         super().__init__(
             spec.layout,
-            {(r, c): values[ch] for r, row in enumerate(spec.layout) for c, ch in enumerate(row) if ch in values},
+            {
+                (r, c): values[ch]
+                for r, row in enumerate(spec.layout)
+                for c, ch in enumerate(row)
+                if ch in values
+            },
             obs_mode=obs_mode,
             start=start,
             moves=spec.moves,

@@ -127,7 +127,8 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
             or not np.isfinite(goal_velocity)
         ):
             raise ValueError(f"goal_velocity must be a finite real number, got {goal_velocity!r}")
-        super().__init__(render_mode=render_mode, goal_velocity=goal_velocity)
+        # Gymnasium annotates goal_velocity as int, but any real number works in its comparison.
+        super().__init__(render_mode=render_mode, goal_velocity=goal_velocity)  # pyright: ignore[reportArgumentType]
         # Gymnasium creates `surf` only inside render(); define it here so every pygame attribute exists.
         self.surf = None
         # Gymnasium sets `state` only in reset(); None lets step() report a missing reset clearly.

@@ -13,8 +13,8 @@ LAYOUTS = ("multi", "single", "connection")
 
 def multi_maze_layout(copies: int, connections: Sequence[tuple[int, int]] = ()) -> tuple[str, ...]:
     """``copies`` small mazes side by side sharing their border columns, with ``connections`` opened."""
-    width = len(grids.SMALL_MAZE[0]) - 1  # neighbouring copies share one border column
-    rows = [list(row[0] + "".join(row[1:] for _ in range(copies))) for row in grids.SMALL_MAZE]
+    # neighbouring copies share one border column: every copy after the first drops its left column
+    rows = [list(row[0] + row[1:] * copies) for row in grids.SMALL_MAZE]
     for r, c in connections:
         rows[r][c] = Cell.OPEN
     return tuple("".join(row) for row in rows)

@@ -70,7 +70,7 @@ TRI_FINAL_MAZE: tuple[str, ...] = (
     "TTTTT",
 )
 
-# Deep Sea Treasure (thesis §4.5.1; Vamplew et al. 2011), 11 rows x 10 columns, row 0 the surface.
+# Deep Sea Treasure (thesis §4.5.2; Vamplew et al. 2011), 11 rows x 10 columns, row 0 the surface.
 # Every treasure is an ``F``; its value comes from ``DST_TREASURES`` in the order of DST_TREASURE_CELLS.
 DEEP_SEA_TREASURE: tuple[str, ...] = (
     "..........",
