@@ -17,8 +17,9 @@ from hypothesis import strategies as st
 
 import mo_lcs_envs
 from mo_lcs_envs.core.cells import SYMBOL_CODES
+from mo_lcs_envs.core.grid_world import GridWorld
 
-GRID_IDS = [i for i in mo_lcs_envs.ENV_IDS if "MountainCar" not in i]
+GRID_IDS = [i for i in mo_lcs_envs.ENV_IDS if isinstance(gym.make(i).unwrapped, GridWorld)]
 DST_CONVEX_STEPS = (1, 3, 5, 7, 8, 9, 13, 14, 17, 19)
 
 
