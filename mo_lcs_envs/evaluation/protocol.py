@@ -1,0 +1,334 @@
+"""The evaluation protocol (AGENTS-SPEC §3): score any agent with ``act(obs, weights)`` against exact fronts.
+
+Scores are computed on an evaluation copy of the env, never on the one the agent learns in. For grid
+worlds every open cell is a start (thesis §3.3.2): THV (eqs 3.7-3.8), THV*, %OP per weight, and front
+recall and precision (eqs 8.2-8.3). Envs without per-cell fronts (CoinRun, Mountain Car) get the
+start-state metrics and task metrics instead.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterable, Sequence
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+
+from mo_lcs_envs.core.pareto import as_points, non_dominated
+from mo_lcs_envs.evaluation.hypervolume import hypervolume
+
+# AGENTS-SPEC §3: a learned return attains the optimum when within this relative tolerance.
+OP_RTOL = 1e-6
+# Two returns are the same front point when they agree to this relative tolerance (recall, precision).
+POINT_RTOL = 1e-6
+# A rollout of an env built without a TimeLimit stops after this many steps.
+DEFAULT_MAX_STEPS = 1000
+
+
+class Agent(Protocol):
+    """What the protocol needs of an agent: a greedy action for a linear preference."""
+
+    def act(self, obs: Any, weights: np.ndarray) -> Any: ...
+
+
+def default_weights(reward_dim: int = 2) -> np.ndarray:
+    """11 evenly spaced bi-objective weights from (0, 1) to (1, 0) (thesis §3.3.2)."""
+    if reward_dim != 2:
+        raise ValueError(f"default weights are bi-objective; pass weights= for {reward_dim} objectives")
+    w = np.linspace(0.0, 1.0, 11)
+    return np.stack([w, 1.0 - w], axis=1)
+
+
+def check_weights(weights: Iterable[Iterable[float]] | np.ndarray | None, reward_dim: int) -> np.ndarray:
+    """Validate evaluation weights: shape ``(k, reward_dim)``, non-negative, each row summing to 1."""
+    if weights is None:
+        return default_weights(reward_dim)
+    array = np.asarray(weights, dtype=np.float64)
+    if array.ndim == 1:
+        array = array[None, :]
+    if array.ndim != 2 or array.shape[0] == 0 or array.shape[1] != reward_dim:
+        raise ValueError(f"weights must have shape (k, {reward_dim}), got {array.shape}")
+    if not np.all(np.isfinite(array)) or np.any(array < 0):
+        raise ValueError(f"weights must be finite and non-negative, got {array.tolist()}")
+    if not np.allclose(array.sum(axis=1), 1.0, atol=1e-9):
+        raise ValueError(f"each weight vector must sum to 1, got sums {array.sum(axis=1).tolist()}")
+    return array
+
+
+def as_env(env: str | gym.Env, **kwargs: Any) -> gym.Env:
+    """An evaluation env: made from an id, or a deep copy of a made one (whose state stays untouched)."""
+    if isinstance(env, str):
+        return gym.make(env, **kwargs)
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"env must be an id or a gymnasium.Env, got {type(env).__name__}")
+    return copy.deepcopy(env)
+
+
+def _max_steps(env: gym.Env) -> int:
+    if env.spec is not None and env.spec.max_episode_steps:
+        return int(env.spec.max_episode_steps)
+    return int(getattr(env.unwrapped, "max_episode_steps", DEFAULT_MAX_STEPS))
+
+
+def _episode(
+    agent: Agent, env: gym.Env, weights: np.ndarray, options: dict | None, seed: int | None, gamma: float
+):
+    """One greedy episode: (discounted return, undiscounted return, steps, last info)."""
+    obs, info = env.reset(seed=seed, options=options)
+    reward_dim = env.unwrapped.reward_dim
+    discounted = np.zeros(reward_dim)
+    total = np.zeros(reward_dim)
+    discount = 1.0
+    limit = _max_steps(env)
+    steps = 0
+    while steps < limit:
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs, weights))
+        reward = np.asarray(reward, dtype=np.float64)
+        discounted += discount * reward
+        total += reward
+        discount *= gamma
+        steps += 1
+        if terminated or truncated:
+            break
+    return discounted, total, steps, info
+
+
+def rollout(
+    agent: Agent,
+    env: str | gym.Env,
+    weights: Sequence[float] | np.ndarray,
+    start: tuple[int, int] | None = None,
+    gamma: float = 1.0,
+    *,
+    seed: int | None = None,
+) -> np.ndarray:
+    """``J(agent, env, weights, start, gamma)``: the discounted return of one greedy episode.
+
+    The episode starts in ``start`` (``reset(options={"start": start})``) or wherever ``reset(seed=seed)``
+    puts it. ``env`` is used as given when it is an env object (pass a copy to keep yours untouched).
+    """
+    env = gym.make(env) if isinstance(env, str) else env
+    w = check_weights(weights, env.unwrapped.reward_dim)[0]
+    options = None if start is None else {"start": tuple(start)}
+    return _episode(agent, env, w, options, seed, gamma)[0]
+
+
+def _optimal_points(front: np.ndarray, weights: np.ndarray) -> list[np.ndarray]:
+    """Per weight, every front point maximising ``w . J`` (ties included)."""
+    out = []
+    for w in weights:
+        values = front @ w
+        best = values.max()
+        out.append(front[np.isclose(values, best, rtol=OP_RTOL, atol=1e-12)])
+    return out
+
+
+def reference_point(env: gym.Env, gamma: float = 1.0) -> np.ndarray:
+    """The env's ``hv_reference_point(gamma)``, or else the worst return the reward bounds allow within
+    the time limit: ``min(0, low)`` per objective, summed (discounted) over every step."""
+    base = env.unwrapped
+    if hasattr(base, "hv_reference_point"):
+        return np.asarray(base.hv_reference_point(gamma), dtype=np.float64)
+    limit = _max_steps(env)
+    horizon = float(limit) if gamma == 1.0 else (1.0 - gamma**limit) / (1.0 - gamma)
+    return np.minimum(0.0, np.asarray(base.reward_space.low, dtype=np.float64)) * horizon
+
+
+def _has_cells(env: gym.Env) -> bool:
+    return hasattr(env.unwrapped, "open_cells") and hasattr(env.unwrapped, "pareto_front")
+
+
+def _require_cells(env: gym.Env, what: str) -> None:
+    if not _has_cells(env):
+        raise ValueError(f"{what} needs per-cell fronts (a grid world); {env.unwrapped.spec or env} has none")
+
+
+def thv_star(env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0) -> float:
+    """THV*: over every open cell, the hypervolume of the true ``w``-optimal returns for the weights."""
+    env = as_env(env)
+    _require_cells(env, "thv_star")
+    base = env.unwrapped
+    w = check_weights(weights, base.reward_dim)
+    ref = base.hv_reference_point(gamma)
+    total = 0.0
+    for front in base.pareto_fronts(gamma).values():
+        total += hypervolume(np.concatenate(_optimal_points(front, w)), ref)
+    return total
+
+
+def _cell_returns(
+    agent: Agent, env: gym.Env, weights: np.ndarray, gamma: float
+) -> dict[tuple[int, int], np.ndarray]:
+    """``cell -> (k, reward_dim)`` returns of the greedy policy for each weight, from every open cell."""
+    return {
+        cell: np.array([_episode(agent, env, w, {"start": cell}, None, gamma)[0] for w in weights])
+        for cell in env.unwrapped.open_cells
+    }
+
+
+def thv(
+    agent: Agent, env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0
+) -> float:
+    """THV (thesis eqs 3.7-3.8): the sum over open cells of the hypervolume of the agent's returns."""
+    return evaluate(agent, env, weights, gamma)["thv"]
+
+
+def op_rate(
+    agent: Agent, env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0
+):
+    """%OP (thesis §3.3.2) as ``(mean over weights, per-weight array)``, as fractions in [0, 1]."""
+    result = evaluate(agent, env, weights, gamma)
+    return result["op"], np.asarray(result["op_per_weight"])
+
+
+def _same_point(a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(np.allclose(a, b, rtol=POINT_RTOL, atol=1e-9))
+
+
+def front_recall(learned: Iterable | np.ndarray, true_front: Iterable | np.ndarray) -> float:
+    """Thesis eq 8.2: the share of the true front's points that the learned returns reach."""
+    learned_points, true_points = as_points(learned), as_points(true_front)
+    if true_points.shape[0] == 0:
+        return 1.0
+    hits = sum(any(_same_point(t, p) for p in learned_points) for t in true_points)
+    return hits / true_points.shape[0]
+
+
+def front_precision(learned: Iterable | np.ndarray, true_front: Iterable | np.ndarray) -> float:
+    """Thesis eq 8.3: the share of the distinct learned returns that lie on the true front."""
+    distinct = _distinct(as_points(learned))
+    true_points = as_points(true_front)
+    if distinct.shape[0] == 0:
+        return 0.0
+    hits = sum(any(_same_point(p, t) for t in true_points) for p in distinct)
+    return hits / distinct.shape[0]
+
+
+def _distinct(points: np.ndarray) -> np.ndarray:
+    kept: list[np.ndarray] = []
+    for p in points:
+        if not any(_same_point(p, k) for k in kept):
+            kept.append(p)
+    return np.array(kept).reshape(-1, points.shape[1] if points.ndim == 2 else 0)
+
+
+# ------------------------------------------------------------------ morl-baselines' definitions
+def cardinality(front: Iterable | np.ndarray) -> int:
+    """The number of points of a front approximation (morl-baselines: ``len(front)``)."""
+    return int(as_points(front).shape[0])
+
+
+def sparsity(front: Iterable | np.ndarray) -> float:
+    """PGMORL's sparsity as morl-baselines computes it: summed squared gaps per objective over ``k - 1``."""
+    points = as_points(front)
+    if points.shape[0] < 2:
+        return 0.0
+    gaps = np.diff(np.sort(points, axis=0), axis=0)
+    return float(np.sum(gaps**2) / (points.shape[0] - 1))
+
+
+def expected_utility(front: Iterable | np.ndarray, weights: Iterable | np.ndarray) -> float:
+    """Zintgraf et al.'s expected utility: the mean over weights of the best ``w . p`` on the front."""
+    points = as_points(front)
+    w = np.asarray(weights, dtype=np.float64)
+    return float(np.mean((points @ w.T).max(axis=0)))
+
+
+def igd(known_front: Iterable | np.ndarray, estimate: Iterable | np.ndarray) -> float:
+    """Inverted generational distance (pymoo's, as morl-baselines uses it): the mean over the known front
+    of the Euclidean distance to the nearest estimated point."""
+    known, points = as_points(known_front), as_points(estimate)
+    if points.shape[0] == 0:
+        return float("inf")
+    distances = np.linalg.norm(known[:, None, :] - points[None, :, :], axis=2)
+    return float(distances.min(axis=1).mean())
+
+
+# ------------------------------------------------------------------ the whole protocol
+def evaluate(
+    agent: Agent, env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0
+) -> dict[str, Any]:
+    """Every metric of the protocol for one snapshot of ``agent``.
+
+    Grid worlds: ``thv``, ``thv_star``, ``op``, ``op_per_weight``, ``front_recall``, ``front_precision``
+    (averaged over open cells), and from the start cell (the fixed start, else the first open cell)
+    ``hv_start``, ``hv_start_star``, ``cardinality``, ``sparsity``, ``expected_utility``, ``igd`` and
+    ``returns_start``. Other envs: the start-state metrics from ``reset(seed=0)`` plus task metrics
+    (``steps_per_weight``, ``returns_per_weight`` undiscounted, and ``coins_per_weight`` when the env
+    reports ``coins_collected``).
+    """
+    env = as_env(env)
+    base = env.unwrapped
+    w = check_weights(weights, base.reward_dim)
+    if not _has_cells(env):
+        return _evaluate_from_start(agent, env, w, gamma)
+
+    ref = base.hv_reference_point(gamma)
+    fronts = base.pareto_fronts(gamma)
+    returns = _cell_returns(agent, env, w, gamma)
+    thv_value = thv_star_value = 0.0
+    hits = np.zeros(len(w))
+    recalls, precisions = [], []
+    for cell, front in fronts.items():
+        learned = returns[cell]
+        optimal = _optimal_points(front, w)
+        thv_value += hypervolume(learned, ref)
+        thv_star_value += hypervolume(np.concatenate(optimal), ref)
+        for i, weight in enumerate(w):
+            best = float(optimal[i][0] @ weight)
+            got = float(learned[i] @ weight)
+            hits[i] += got >= best - OP_RTOL * max(1.0, abs(best))
+        recalls.append(front_recall(learned, front))
+        precisions.append(front_precision(learned, front))
+    n_cells = len(fronts)
+    start = base.fixed_start if getattr(base, "fixed_start", None) is not None else base.open_cells[0]
+    start_returns = returns[start]
+    start_front = fronts[start]
+    estimate = non_dominated(start_returns)
+    op_per_weight = hits / n_cells
+    return {
+        "thv": thv_value,
+        "thv_star": thv_star_value,
+        "thv_ratio": thv_value / thv_star_value if thv_star_value > 0 else float("nan"),
+        "op": float(op_per_weight.mean()),
+        "op_per_weight": op_per_weight.tolist(),
+        "front_recall": float(np.mean(recalls)),
+        "front_precision": float(np.mean(precisions)),
+        "start": list(start),
+        "hv_start": hypervolume(start_returns, ref),
+        "hv_start_star": hypervolume(start_front, ref),
+        "cardinality": cardinality(estimate),
+        "sparsity": sparsity(estimate),
+        "expected_utility": expected_utility(start_returns, w),
+        "igd": igd(start_front, estimate),
+        "returns_start": start_returns.tolist(),
+        "weights": w.tolist(),
+    }
+
+
+def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma: float) -> dict[str, Any]:
+    base = env.unwrapped
+    episodes = [_episode(agent, env, w, None, 0, gamma) for w in weights]
+    returns = np.array([e[0] for e in episodes])
+    estimate = non_dominated(returns)
+    result: dict[str, Any] = {
+        "returns_start": returns.tolist(),
+        "returns_per_weight": [e[1].tolist() for e in episodes],
+        "steps_per_weight": [e[2] for e in episodes],
+        "cardinality": cardinality(estimate),
+        "sparsity": sparsity(estimate),
+        "expected_utility": expected_utility(returns, weights),
+        "weights": weights.tolist(),
+    }
+    ref = reference_point(env, gamma)
+    result["hv_start"] = hypervolume(returns, ref)
+    if hasattr(base, "pareto_front"):  # e.g. CoinRun's start-state front, found by search
+        front = base.pareto_front(gamma)
+        result["hv_start_star"] = hypervolume(front, ref)
+        result["igd"] = igd(front, estimate)
+        result["front_recall"] = front_recall(returns, front)
+        result["front_precision"] = front_precision(returns, front)
+    if all("coins_collected" in e[3] for e in episodes):
+        result["coins_per_weight"] = [int(e[3]["coins_collected"]) for e in episodes]
+    return result

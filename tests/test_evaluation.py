@@ -1,0 +1,210 @@
+"""The evaluation protocol against independent computations and morl-baselines' definitions."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from helpers import MOVE_OF_NAME, bfs_paths
+
+import mo_lcs_envs  # noqa: F401
+from mo_lcs_envs.evaluation import (
+    cardinality,
+    check_weights,
+    default_weights,
+    evaluate,
+    expected_utility,
+    front_precision,
+    front_recall,
+    igd,
+    op_rate,
+    reference_point,
+    rollout,
+    sparsity,
+    thv,
+    thv_star,
+)
+
+WEIGHTS = default_weights()
+
+
+def independent_returns(layout, names, cell, values, gamma):
+    """Every final cell's shortest-path return from ``cell`` (BFS in tests/helpers.py)."""
+    out = []
+    for final, path in bfs_paths(layout, names, cell).items():
+        d = len(path)
+        time = -d if gamma == 1 else -sum(gamma**t for t in range(d))
+        out.append((time, values[final] * gamma ** (d - 1)))
+    return np.array(out)
+
+
+def sweep_hv(points, ref):
+    """A second 2-D hypervolume: the union of boxes, by sorting on the second objective."""
+    points = [p for p in points if p[0] > ref[0] and p[1] > ref[1]]
+    volume, best_x = 0.0, ref[0]
+    for x, y in sorted(points, key=lambda p: (-p[1], -p[0])):
+        if x > best_x:
+            volume += (x - best_x) * (y - ref[1])
+            best_x = x
+    return volume
+
+
+def independent_thv_star(env_id, gamma):
+    env = gym.make(env_id).unwrapped
+    limit = gym.spec(env_id).max_episode_steps
+    ref = (-limit if gamma == 1 else -sum(gamma**t for t in range(limit)), 0.0)
+    total = 0.0
+    for cell in env.open_cells:
+        returns = independent_returns(env.layout, env.action_names, cell, env.final_cells, gamma)
+        chosen = set()
+        for w in WEIGHTS:
+            values = returns @ w
+            chosen |= {tuple(p) for p in returns[np.isclose(values, values.max(), rtol=1e-9, atol=1e-12)]}
+        total += sweep_hv(chosen, ref)
+    return total
+
+
+@pytest.mark.parametrize("env_id", ["MOMaze4-v0", "MOMaze5-v0", "MOMaze6-v0"])
+@pytest.mark.parametrize("gamma", [1.0, 0.9])
+def test_thv_star_matches_an_independent_computation(env_id, gamma):
+    assert thv_star(env_id, gamma=gamma) == pytest.approx(independent_thv_star(env_id, gamma), rel=1e-12)
+
+
+class Oracle:
+    """Acts optimally for any weight from the exact fronts, reading the cell from "position" observations."""
+
+    def __init__(self, env: gym.Env, gamma: float):
+        self.base, self.gamma = env.unwrapped, gamma
+        self.fronts = self.base.pareto_fronts(gamma)
+
+    def act(self, obs, weights):
+        cell = (int(obs[0]), int(obs[1]))
+        best, choice = (-np.inf, -np.inf), 0
+        for action, name in enumerate(self.base.action_names):
+            dr, dc = MOVE_OF_NAME[name]
+            nxt = (cell[0] + dr, cell[1] + dc)
+            if nxt in self.base.final_cells:
+                ret = np.array([-1.0, self.base.final_cells[nxt]])
+            elif nxt in self.fronts:
+                # the next cell's best point for w; among ties the quicker, then the richer one, so that a weight blind
+                # to one objective, like (0, 1), still walks straight to a Pareto-optimal treasure
+                point = max(self.fronts[nxt], key=lambda p: (round(float(p @ weights), 9), p[0], p[1]))
+                ret = np.array([-1.0, 0.0]) + self.gamma * point
+            else:
+                continue
+            score = (round(float(ret @ weights), 9), ret[0], ret[1])
+            if score > best:
+                best, choice = score, action
+        return choice
+
+
+class Constant:
+    def act(self, obs, weights):
+        return 1
+
+
+@pytest.mark.parametrize("env_id", ["MOMaze4-v0", "MOMaze6-v0", "MODeepSeaTreasure-v0", "MOMultiMaze-v0"])
+@pytest.mark.parametrize("gamma", [1.0, 0.9])
+def test_oracle_scores_perfectly_and_a_constant_agent_does_not(env_id, gamma):
+    env = gym.make(env_id, obs_mode="position")
+    result = evaluate(Oracle(env, gamma), env, gamma=gamma)
+    assert result["op"] == 1.0 and result["op_per_weight"] == [1.0] * 11
+    assert result["thv"] == pytest.approx(result["thv_star"], rel=1e-12)
+    assert result["front_precision"] == 1.0
+    assert 0 < result["front_recall"] <= 1.0
+    constant = evaluate(Constant(), env, gamma=gamma)
+    assert constant["op"] < 1.0 and constant["thv"] < result["thv_star"]
+    assert set(result) >= {
+        "thv",
+        "thv_star",
+        "op",
+        "op_per_weight",
+        "front_recall",
+        "front_precision",
+        "hv_start",
+    }
+
+
+def test_dst_oracle_recalls_the_convex_front_from_the_start():
+    env = gym.make("MODeepSeaTreasure-v0", treasures="convex", obs_mode="position")
+    weights = np.stack([np.linspace(0, 1, 101), 1 - np.linspace(0, 1, 101)], axis=1)
+    result = evaluate(Oracle(env, 1.0), env, weights=weights)
+    assert result["start"] == [0, 0]
+    front = env.unwrapped.pareto_front()
+    optima = {tuple(front[np.argmax(front @ w + 1e-9 * front[:, 0])]) for w in weights}
+    assert result["cardinality"] == len(optima) >= 9  # the weight grid hits all but the narrowest optimum
+    assert 0.99 * result["hv_start_star"] < result["hv_start"] <= result["hv_start_star"]
+    assert result["front_precision"] == 1.0 and 0 <= result["igd"] < 1.0
+
+
+def test_evaluation_never_touches_the_learning_env():
+    env = gym.make("MOMaze4-v0", obs_mode="position")
+    env.reset(seed=5)
+    env.step(0)
+    state = env.unwrapped.agent_cell, env.unwrapped.np_random.bit_generator.state
+    evaluate(Constant(), env)
+    assert (env.unwrapped.agent_cell, env.unwrapped.np_random.bit_generator.state) == state
+
+
+def test_rollout_thv_and_op_rate_agree_with_evaluate():
+    env = gym.make("MOMaze4-v0", obs_mode="position")
+    oracle = Oracle(env, 0.9)
+    ret = rollout(oracle, env, [0.1, 0.9], start=(1, 4), gamma=0.9)
+    front = env.unwrapped.pareto_front(0.9, (1, 4))
+    assert any(np.allclose(ret, p) for p in front)
+    assert thv(oracle, env, gamma=0.9) == pytest.approx(thv_star(env, gamma=0.9))
+    mean, per_weight = op_rate(Constant(), env, gamma=0.9)
+    assert mean == pytest.approx(per_weight.mean()) and per_weight.shape == (11,)
+    assert thv_star("MOMaze4-v0") == thv_star(gym.make("MOMaze4-v0"))  # ids and envs alike
+
+
+class PushRight:
+    def act(self, obs, weights):
+        return 2
+
+
+def test_envs_without_cells_get_start_and_task_metrics():
+    result = evaluate(PushRight(), "MOMountainCarZeroThrottle-v0", weights=[[1, 0], [0.5, 0.5], [0, 1]])
+    assert result["steps_per_weight"] == [1000, 1000, 1000]  # always pushing right never climbs out
+    assert result["returns_per_weight"][0] == [-1000.0, -1000.0]
+    assert result["hv_start"] == 0.0  # the reference point is the worst return: nothing dominates it
+    ref = reference_point(gym.make("MOMountainCarZeroThrottle-v0"))
+    np.testing.assert_array_equal(ref, [-1000.0, -1000.0])
+
+
+# Expected values printed by tests/data/morl_baselines_fixture.py: morl-baselines 1.3.0's
+# common/performance_indicators.py with pymoo 0.6.2, on FRONT / ESTIMATE / the 11 weights below.
+FRONT = np.array([[-1, 20], [-3, 100], [-5, 130], [-7, 200], [-8, 320]], dtype=float)
+ESTIMATE = np.array([[-1, 20], [-4, 100], [-8, 320], [-9, 300]], dtype=float)
+MORL_BASELINES = {
+    "hypervolume@[-10,0]": 1100.0,
+    "igd": 26.207332008001437,
+    "sparsity": 15608.666666666666,
+    "expected_utility": 156.63636363636363,
+    "cardinality": 4,
+}
+
+
+def test_metrics_match_morl_baselines_fixture():
+    from mo_lcs_envs.evaluation import hypervolume
+
+    assert hypervolume(ESTIMATE, [-10, 0]) == MORL_BASELINES["hypervolume@[-10,0]"]
+    assert igd(FRONT, ESTIMATE) == pytest.approx(MORL_BASELINES["igd"], rel=1e-12)
+    assert sparsity(ESTIMATE) == pytest.approx(MORL_BASELINES["sparsity"], rel=1e-12)
+    assert expected_utility(ESTIMATE, WEIGHTS) == pytest.approx(MORL_BASELINES["expected_utility"], rel=1e-12)
+    assert cardinality(ESTIMATE) == MORL_BASELINES["cardinality"]
+
+
+def test_recall_and_precision_by_hand():
+    assert front_recall(ESTIMATE, FRONT) == 2 / 5
+    assert front_precision(ESTIMATE, FRONT) == 2 / 4
+    assert front_precision(np.vstack([ESTIMATE, ESTIMATE]), FRONT) == 2 / 4  # duplicates count once
+
+
+@pytest.mark.parametrize(
+    "weights",
+    [[[0.5, 0.6]], [[1, 0, 0]], [[-0.5, 1.5]], [[np.nan, 1]], np.zeros((0, 2))],
+)
+def test_bad_weights(weights):
+    with pytest.raises(ValueError, match="weight"):
+        check_weights(weights, 2)
