@@ -13,7 +13,7 @@ OUT    ?= demo-output
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast]"
+	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,ray]"
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -285,6 +285,10 @@ class GridWorld(gym.Env):
         renderer.human(agents, self.metadata["render_fps"])
         return None
 
+    def draw(self, agents: Sequence[Position] = ()) -> np.ndarray:
+        """An ``rgb_array`` frame of the map with agents drawn at ``agents`` (whatever the render mode)."""
+        return self._get_renderer().rgb_array([self._checked_cell(c, "agents") for c in agents])
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()

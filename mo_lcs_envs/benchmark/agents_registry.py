@@ -1,0 +1,221 @@
+"""The agent registry of the harness: names -> factories, ``module:Class`` for a third party's agent.
+
+A factory builds an agent for a made env: ``factory(env, seed, config) -> agent``. The baseline agents of
+the ``agents`` package are listed by name here and looked up lazily (the envs never import ``agents``
+at import time); they become available as their issues land.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+AgentFactory = Callable[[gym.Env, int, Mapping[str, Any]], Any]
+
+
+class UnknownAgent(ValueError):
+    """An agent name that is neither registered nor a loadable ``module:Class``."""
+
+
+@dataclass(frozen=True)
+class AgentEntry:
+    name: str
+    description: str
+    factory: AgentFactory | None = None
+    # for the baselines: the class in the `agents` package, imported when first used
+    target: str | None = None
+    scalar: bool = False
+
+
+class RandomAgent:
+    """Uniformly random actions: the floor every learner must beat. ``learn`` just plays episodes."""
+
+    def __init__(self, action_space: gym.spaces.Space, seed: int = 0) -> None:
+        self.action_space = action_space
+        self.rng = np.random.default_rng(seed)
+        self.action_space.seed(int(self.rng.integers(2**31)))
+
+    def act(self, obs: Any, weights: np.ndarray | None = None) -> Any:
+        return self.action_space.sample()
+
+    def learn(
+        self, env: gym.Env, n_problems: int, callback=None, progress: bool = False
+    ) -> dict[str, list[int]]:
+        steps = []
+        for _ in range(n_problems):
+            env.reset(seed=int(self.rng.integers(2**31)))
+            n = 0
+            while True:
+                n += 1
+                *_, terminated, truncated, _ = env.step(self.act(None))
+                if terminated or truncated:
+                    break
+            steps.append(n)
+        return {"steps": steps}
+
+
+def _random_factory(env: gym.Env, seed: int, config: Mapping[str, Any]) -> RandomAgent:
+    if config:
+        raise ValueError(f"the random agent takes no config, got {dict(config)}")
+    return RandomAgent(env.action_space, seed)
+
+
+_REGISTRY: dict[str, AgentEntry] = {}
+
+
+def register_agent(
+    name: str,
+    factory: AgentFactory | None = None,
+    *,
+    description: str,
+    target: str | None = None,
+    scalar=False,
+) -> None:
+    """Register an agent under ``name`` (a factory, or a ``module:Class`` target of the baselines)."""
+    if (factory is None) == (target is None):
+        raise ValueError("register_agent needs exactly one of factory= and target=")
+    _REGISTRY[name] = AgentEntry(name, description, factory, target, scalar)
+
+
+register_agent("random", _random_factory, description="uniformly random actions (the floor to beat)")
+register_agent("moxcs", target="agents:MOXCS", description="MOXCS: XCS + MOEA/D (thesis ch 4)")
+register_agent(
+    "xcs", target="agents:XCS", description="XCS on a scalarised reward (thesis ch 5-6)", scalar=True
+)
+register_agent("pareto-xcs", target="agents:ParetoXCS", description="MO-XCS with Pareto sets (thesis ch 3)")
+register_agent("pql", target="agents:ParetoQLearning", description="Pareto Q-learning (Van Moffaert & Nowe)")
+register_agent(
+    "q-learning",
+    target="agents:QLearning",
+    description="tabular Q-learning, scalarised (thesis ch 6)",
+    scalar=True,
+)
+
+
+def _import(target: str) -> Any:
+    module_name, _, attribute = target.partition(":")
+    if not module_name or not attribute:
+        raise UnknownAgent(f"agent {target!r} is not a name or module:Class")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as error:
+        raise UnknownAgent(f"cannot import module {module_name!r} for agent {target!r}: {error}") from None
+    try:
+        return getattr(module, attribute)
+    except AttributeError:
+        raise UnknownAgent(f"module {module_name!r} has no {attribute!r}") from None
+
+
+def agent_names() -> dict[str, str]:
+    """``name -> description`` of every registered agent, with '(not available yet)' where missing."""
+    out = {}
+    for name, entry in _REGISTRY.items():
+        out[name] = entry.description + ("" if is_available(name) else "  (not available yet)")
+    return out
+
+
+def is_available(name: str) -> bool:
+    entry = _REGISTRY.get(name)
+    if entry is None:
+        return False
+    if entry.target is None:
+        return True
+    try:
+        _import(entry.target)
+    except UnknownAgent:
+        return False
+    return True
+
+
+def check_agent(name: str) -> None:
+    """Raise ``UnknownAgent`` with a one-line reason if ``name`` cannot be built."""
+    if name in _REGISTRY:
+        entry = _REGISTRY[name]
+        if entry.target is not None and not is_available(name):
+            raise UnknownAgent(
+                f"agent {name!r} is not available yet: {entry.target.replace(':', '.')} does not exist in this "
+                "installation (it lands with its own issue)"
+            )
+        return
+    if ":" not in name:
+        raise UnknownAgent(f"unknown agent {name!r}; known agents: {', '.join(_REGISTRY)}, or module:Class")
+    _import(name)
+
+
+def is_scalar(name: str) -> bool:
+    entry = _REGISTRY.get(name)
+    return bool(entry and entry.scalar)
+
+
+def make_agent(name: str, env: gym.Env, seed: int, config: Mapping[str, Any] | None = None) -> Any:
+    """Build agent ``name`` for ``env`` with ``seed`` and ``config`` (a dict of its config's fields)."""
+    check_agent(name)
+    config = dict(config or {})
+    entry = _REGISTRY.get(name)
+    if entry is not None and entry.factory is not None:
+        return entry.factory(env, seed, config)
+    cls = _import(entry.target if entry is not None and entry.target else name)
+    return build_from_class(cls, env, seed, config, baseline=entry is not None)
+
+
+def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], *, baseline: bool) -> Any:
+    """The construction protocol: ``cls.from_env(env, seed=, **config)`` if defined, else the baselines'
+    ``cls(obs_space, action_space, [reward_dim=], config=<cls>Config(**config), seed=)``, else a third
+    party's ``cls(**config)`` given whichever of ``observation_space``, ``action_space``, ``reward_dim``
+    and ``seed`` its ``__init__`` names, by keyword."""
+    if hasattr(cls, "from_env"):
+        return cls.from_env(env, seed=seed, **config)
+    reward_dim = getattr(env.unwrapped, "reward_dim", 1)
+    if baseline:
+        config_cls = _import(f"{cls.__module__}:{cls.__name__}Config")
+        kwargs: dict[str, Any] = {"config": baseline_config(config_cls, config), "seed": seed}
+        if not is_scalar_class(cls):
+            kwargs["reward_dim"] = reward_dim
+        return cls(env.observation_space, env.action_space, **kwargs)
+    import inspect
+
+    offered = {
+        "observation_space": env.observation_space,
+        "action_space": env.action_space,
+        "reward_dim": reward_dim,
+        "seed": seed,
+    }
+    parameters = inspect.signature(cls).parameters
+    takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
+    kwargs = {name: value for name, value in offered.items() if name in parameters or takes_any}
+    return cls(**kwargs, **config)
+
+
+def baseline_config(config_cls: Any, config: dict[str, Any]) -> Any:
+    """``<Agent>Config(**config)``; a ``"preset"`` key names a thesis preset classmethod to start from."""
+    import dataclasses
+
+    values = dict(config)
+    preset = values.pop("preset", None)
+    if preset is None:
+        return config_cls(**values)
+    factory = getattr(config_cls, preset, None)
+    if not callable(factory):
+        raise ValueError(f"{config_cls.__name__} has no preset {preset!r}")
+    return dataclasses.replace(factory(), **values)
+
+
+def is_scalar_class(cls: Any) -> bool:
+    return any(
+        entry.scalar and entry.target and entry.target.endswith(":" + cls.__name__)
+        for entry in _REGISTRY.values()
+    )
+
+
+def agent_class(name: str) -> Any:
+    """The class behind a registered baseline name or a ``module:Class`` (for ``cls.load(path)``)."""
+    check_agent(name)
+    entry = _REGISTRY.get(name)
+    if entry is not None and entry.target is None:
+        raise UnknownAgent(f"agent {name!r} is built by a factory and cannot load saved files")
+    return _import(entry.target if entry is not None and entry.target else name)

@@ -1,0 +1,255 @@
+"""The ``mo-lcs`` command: list the envs, benchmark an agent, render a rollout, reproduce the thesis.
+
+Every user error (an unknown agent or env, ``--problems 0``, bad weights, an out dir that is a file)
+is one line on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+
+USAGE_ERROR = 2
+
+
+class UsageError(Exception):
+    """A mistake in what the user asked for: reported in one line, exit code 2."""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _weights(text: str) -> tuple[tuple[float, ...], ...]:
+    """``"0.1,0.9;0.5,0.5"`` -> ((0.1, 0.9), (0.5, 0.5))."""
+    try:
+        return tuple(tuple(float(x) for x in row.split(",")) for row in text.split(";") if row.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"weights are rows of numbers like '0.1,0.9;0.5,0.5', got {text!r}"
+        ) from None
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage mistake is one line (the usage text stays behind ``--help``)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(USAGE_ERROR, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="mo-lcs", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    sub.add_parser("list", help="every registered id, its reward space and description line")
+
+    bench = sub.add_parser("bench", help="learn and evaluate an agent on an env over several seeds")
+    bench.add_argument("--agent", required=True, help="a registered agent name or module:Class")
+    bench.add_argument("--env", required=True, help="a registered env id")
+    bench.add_argument("--problems", type=_positive_int, default=1000, help="learning problems per seed")
+    bench.add_argument("--seeds", type=_positive_int, default=3, help="number of seeds (0 .. K-1)")
+    bench.add_argument("--eval-every", type=_positive_int, default=50, help="problems between evaluations")
+    bench.add_argument("--gamma", type=float, default=1.0, help="discount of the evaluation returns")
+    bench.add_argument("--weights", type=_weights, default=None, help="evaluation weights, '0.1,0.9;0.5,0.5'")
+    bench.add_argument("--config", default="{}", help="the agent's config as JSON, e.g. '{\"n\": 2000}'")
+    bench.add_argument("--env-kwargs", default="{}", help="gym.make kwargs as JSON")
+    bench.add_argument("--out", required=True, help="output folder (results, plots, rollout video)")
+    bench.add_argument("--backend", choices=("local", "ray"), default="local")
+    bench.add_argument("--workers", type=_positive_int, default=None, help="parallel seeds (default: cores)")
+    bench.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+    render = sub.add_parser("render", help="render a rollout of an env (and a saved agent) to a GIF")
+    render.add_argument("--env", required=True)
+    render.add_argument("--agent", default=None, help="the registered agent name of --agent-file")
+    render.add_argument("--agent-file", default=None, help="an agent saved with agent.save(path)")
+    render.add_argument("--weights", type=_weights, default=None, help="one or more weights")
+    render.add_argument("--seed", type=int, default=0)
+    render.add_argument("--out", required=True, help="the GIF to write")
+
+    sub.add_parser("experiments", help="the thesis' experiments, with their citations")
+
+    reproduce = sub.add_parser("reproduce", help="run one of the thesis' experiments")
+    reproduce.add_argument("name")
+    reproduce.add_argument("--out", default=None, help="output folder (default: runs/NAME)")
+    reproduce.add_argument(
+        "--seeds", type=_positive_int, default=None, help="fewer seeds than the thesis' 30"
+    )
+    reproduce.add_argument("--backend", choices=("local", "ray"), default="local")
+    reproduce.add_argument("--workers", type=_positive_int, default=None)
+    reproduce.add_argument("--no-progress", action="store_true")
+    return parser
+
+
+def _json_arg(text: str, name: str) -> dict:
+    try:
+        value = json.loads(text)
+    except ValueError as error:
+        raise UsageError(f"{name} is not valid JSON: {error}") from None
+    if not isinstance(value, dict):
+        raise UsageError(f"{name} must be a JSON object, got {text!r}")
+    return value
+
+
+def cmd_list() -> None:
+    import gymnasium as gym
+
+    import mo_lcs_envs
+
+    rows = []
+    for env_id in mo_lcs_envs.ENV_IDS:
+        env = gym.make(env_id)
+        space = getattr(env.unwrapped, "reward_space", None)
+        reward = (
+            "scalar"
+            if space is None or space.shape == ()
+            else f"{space.low.tolist()} .. {space.high.tolist()}"
+        )
+        doc = (type(env.unwrapped).__doc__ or "").strip().splitlines()
+        rows.append((env_id, reward, doc[0] if doc else ""))
+        env.close()
+    width = [max(len(r[i]) for r in rows) for i in range(2)]
+    for env_id, reward, summary in rows:
+        print(f"{env_id:<{width[0]}}  {reward:<{width[1]}}  {summary}")
+
+
+def _run(experiment, out, backend, workers, progress) -> None:
+    from mo_lcs_envs.benchmark import runner
+
+    summary = runner.run(experiment, out, backend=backend, workers=workers, progress=progress)
+    print()
+    print(runner.format_table(summary))
+    print(f"\nresults, plots and video in {out}:")
+    for path in [*summary.get("plots", []), str(Path(out) / "summary.json")]:
+        print(f"  {path}")
+    if (Path(out) / "rollout.gif").exists():
+        print(f"  {Path(out) / 'rollout.gif'}")
+
+
+def cmd_bench(args) -> None:
+    from mo_lcs_envs.benchmark.experiment import Experiment
+
+    experiment = Experiment(
+        env_id=args.env,
+        agent=args.agent,
+        problems=args.problems,
+        seeds=tuple(range(args.seeds)),
+        eval_every=args.eval_every,
+        gamma=args.gamma,
+        env_kwargs=_json_arg(args.env_kwargs, "--env-kwargs"),
+        agent_config=_json_arg(args.config, "--config"),
+        weights=args.weights,
+    )
+    _run(experiment, args.out, args.backend, args.workers, not args.no_progress)
+
+
+def cmd_render(args) -> None:
+    import gymnasium as gym
+    import numpy as np
+
+    import mo_lcs_envs  # noqa: F401
+    from mo_lcs_envs.benchmark import agents_registry
+    from mo_lcs_envs.evaluation.protocol import check_weights
+    from mo_lcs_envs.rendering import save_gif
+
+    if args.env not in gym.registry:
+        raise UsageError(f"unknown env id {args.env!r}; `mo-lcs list` shows the registered ids")
+    env = gym.make(args.env, render_mode="rgb_array")
+    reward_dim = getattr(env.unwrapped, "reward_dim", 1)
+    weights = (
+        check_weights(args.weights, reward_dim) if args.weights else np.full((1, reward_dim), 1 / reward_dim)
+    )
+    if args.agent_file:
+        if not args.agent:
+            raise UsageError("--agent-file needs --agent NAME (the agent class that saved it)")
+        agents_registry.check_agent(args.agent)
+        cls = agents_registry.agent_class(args.agent)
+        if not Path(args.agent_file).is_file():
+            raise UsageError(f"--agent-file {args.agent_file} does not exist")
+        agent = cls.load(args.agent_file)
+    else:
+        agent = agents_registry.make_agent(args.agent or "random", env, args.seed, {})
+    frames = []
+    for w in weights:
+        obs, _ = env.reset(seed=args.seed)
+        frames.append(env.render())
+        while True:
+            obs, _, terminated, truncated, _ = env.step(agent.act(obs, w))
+            frames.append(env.render())
+            if terminated or truncated:
+                break
+    path = save_gif(frames, args.out, fps=env.metadata.get("render_fps", 4))
+    print(f"wrote {path} ({len(frames)} frames, {len(weights)} weight(s))")
+
+
+def cmd_experiments() -> None:
+    from mo_lcs_envs.benchmark import agents_registry
+    from mo_lcs_envs.benchmark.thesis import EXPERIMENTS
+
+    width = max(len(n) for n in EXPERIMENTS)
+    for name, experiment in EXPERIMENTS.items():
+        ready = (
+            "" if agents_registry.is_available(experiment.agent) else f"  [needs agent {experiment.agent!r}]"
+        )
+        print(f"{name:<{width}}  {experiment.cite}{ready}")
+
+
+def cmd_reproduce(args) -> None:
+    from mo_lcs_envs.benchmark import agents_registry
+    from mo_lcs_envs.benchmark.thesis import EXPERIMENTS
+
+    if args.name not in EXPERIMENTS:
+        raise UsageError(f"unknown experiment {args.name!r}; `mo-lcs experiments` lists them")
+    experiment = EXPERIMENTS[args.name]
+    if not agents_registry.is_available(experiment.agent):
+        raise UsageError(
+            f"experiment {args.name!r} needs agent {experiment.agent!r}, which is not available yet "
+            "(it lands with its own issue)"
+        )
+    if args.seeds:
+        experiment = experiment.with_seeds(range(args.seeds))
+    print(f"{args.name}: {experiment.cite}")
+    _run(experiment, args.out or f"runs/{args.name}", args.backend, args.workers, not args.no_progress)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)  # argparse itself exits 2 with one line on bad syntax
+    from mo_lcs_envs.benchmark.agents_registry import UnknownAgent
+    from mo_lcs_envs.benchmark.runner import ExperimentMismatch
+
+    try:
+        if args.command == "list":
+            cmd_list()
+        elif args.command == "bench":
+            cmd_bench(args)
+        elif args.command == "render":
+            cmd_render(args)
+        elif args.command == "experiments":
+            cmd_experiments()
+        else:
+            cmd_reproduce(args)
+    except (UsageError, UnknownAgent, ExperimentMismatch, ValueError) as error:
+        print(f"mo-lcs {args.command}: error: {error}", file=sys.stderr)
+        return USAGE_ERROR
+    except KeyboardInterrupt:
+        print(
+            "\nmo-lcs: interrupted; finished seeds are kept and a rerun continues from them", file=sys.stderr
+        )
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,69 @@
+"""What a person looks at after a run: the policy per cell and a rollout video of the learned agent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from mo_lcs_envs.benchmark.experiment import Experiment
+
+VIDEO_FPS = 4
+VIDEO_WEIGHTS = 3  # the first, middle and last evaluation weight
+VIDEO_MAX_FRAMES = 400  # per weight: long enough for any grid world, a CoinRun level or a car episode
+
+
+def video_weights(weights: np.ndarray) -> np.ndarray:
+    index = sorted({0, len(weights) // 2, len(weights) - 1})
+    return weights[index[:VIDEO_WEIGHTS]]
+
+
+def demo_start(env: gym.Env) -> tuple[int, int] | None:
+    """Where the video starts: the fixed start, else the open cell with the richest front, else reset's."""
+    base = env.unwrapped
+    if getattr(base, "fixed_start", None) is not None:
+        return base.fixed_start
+    if hasattr(base, "pareto_fronts"):
+        fronts = base.pareto_fronts()
+        return max(base.open_cells, key=lambda c: len(fronts[c]))
+    return None
+
+
+def policy_map(agent: Any, env: gym.Env, weights: np.ndarray) -> dict[str, Any] | None:
+    """The greedy action in every open cell for each evaluation weight (grid worlds only)."""
+    base = env.unwrapped
+    if not hasattr(base, "observation_of"):
+        return None
+    actions = [[int(agent.act(base.observation_of(cell), w)) for cell in base.open_cells] for w in weights]
+    return {
+        "cells": [list(c) for c in base.open_cells],
+        "weights": weights.tolist(),
+        "actions": actions,
+        "action_names": list(getattr(base, "action_names", [])),
+    }
+
+
+def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: Path) -> str | None:
+    """Greedy episodes for a few weights, one after the other, written to ``out/rollout.gif``."""
+    from mo_lcs_envs.rendering import save_gif
+
+    env = experiment.make_env(render_mode="rgb_array")
+    start = demo_start(env)
+    frames = []
+    for w in video_weights(weights):
+        options = None if start is None else {"start": start}
+        obs, _ = env.reset(seed=0, options=options)
+        frames.append(env.render())
+        for _ in range(VIDEO_MAX_FRAMES):
+            obs, _, terminated, truncated, _ = env.step(agent.act(obs, w))
+            frames.append(env.render())
+            if terminated or truncated:
+                break
+        frames.extend([frames[-1]] * 2)  # a short pause between weights
+    env.close()
+    try:
+        return str(save_gif(frames, out / "rollout.gif", fps=VIDEO_FPS))
+    except ImportError:
+        return None

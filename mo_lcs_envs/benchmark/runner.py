@@ -1,0 +1,451 @@
+"""The runner: learn each seed, evaluate every ``eval_every`` problems, keep every finished seed.
+
+Layout of an output folder::
+
+    DIR/experiment.json     the experiment (a different one pointed at DIR is an error)
+    DIR/seeds/seed_<k>.json one file per finished seed, written atomically (temp file, then rename)
+    DIR/summary.json        mean and spread over seeds of every metric at every checkpoint
+    DIR/*.png, rollout.gif  the plots and the rollout video (see ``mo_lcs_envs.benchmark.plots``)
+
+A killed run leaves only whole files behind; rerunning it skips the seeds whose file is there.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from mo_lcs_envs.benchmark import agents_registry
+from mo_lcs_envs.benchmark.experiment import Experiment
+from mo_lcs_envs.evaluation.protocol import check_weights, evaluate
+
+RESULTS_VERSION = 1
+# Metrics summarised over seeds (whichever the env reports).
+SUMMARY_METRICS = (
+    "thv",
+    "thv_star",
+    "thv_ratio",
+    "op",
+    "front_recall",
+    "front_precision",
+    "hv_start",
+    "hv_start_star",
+    "cardinality",
+    "expected_utility",
+    "igd",
+    "sparsity",
+)
+
+
+class ExperimentMismatch(ValueError):
+    """The output folder holds the results of a different experiment."""
+
+
+# ------------------------------------------------------------------ files
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` as JSON so that ``path`` is either the old file or the whole new one, never half."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as handle:
+            json.dump(data, handle, indent=1, default=_json_default)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot write {type(value).__name__} to JSON")
+
+
+def read_json(path: Path) -> Any | None:
+    """The JSON in ``path``, or ``None`` if it is missing or not whole (a run killed by an older version)."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
+    """Create ``out`` for ``experiment``, or check that it already belongs to it."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    stored_path = out / "experiment.json"
+    stored = read_json(stored_path)
+    if stored is not None:
+        try:
+            previous = Experiment.from_dict(stored["experiment"])
+        except (KeyError, TypeError, ValueError):
+            raise ExperimentMismatch(f"{stored_path} is not an experiment file of this package") from None
+        if previous.fingerprint() != experiment.fingerprint():
+            changed = [
+                k for k, v in experiment.to_dict().items() if k != "seeds" and previous.to_dict().get(k) != v
+            ]
+            raise ExperimentMismatch(
+                f"{out} holds results of a different experiment (differs in {', '.join(changed)}); "
+                "choose another --out"
+            )
+    write_json_atomic(
+        stored_path, {"experiment": experiment.to_dict(), "fingerprint": experiment.fingerprint()}
+    )
+    return out
+
+
+def seed_path(out: Path, seed: int) -> Path:
+    return out / "seeds" / f"seed_{seed}.json"
+
+
+def finished_seed(out: Path, experiment: Experiment, seed: int) -> dict[str, Any] | None:
+    data = read_json(seed_path(out, seed))
+    if not data or data.get("fingerprint") != experiment.fingerprint() or not data.get("complete"):
+        return None
+    return data
+
+
+# ------------------------------------------------------------------ one seed
+class StepCounter(gym.Wrapper):
+    """Counts the env steps an agent takes while learning, whatever the agent reports."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.steps = 0
+        self.episodes = 0
+
+    def step(self, action):
+        result = self.env.step(action)
+        self.steps += 1
+        if result[2] or result[3]:
+            self.episodes += 1
+        return result
+
+
+def make_learning_env(experiment: Experiment) -> tuple[gym.Env, dict[str, Any]]:
+    """The env the agent learns in (scalarised for scalar agents) and the agent's own config."""
+    env = experiment.make_env()
+    config = dict(experiment.agent_config)
+    if agents_registry.is_scalar(experiment.agent) and getattr(env.unwrapped, "reward_dim", 1) > 1:
+        from mo_gymnasium.wrappers import LinearReward
+
+        weights = config.pop("scalarize_weights", None)
+        if weights is None:
+            raise ValueError(
+                f"agent {experiment.agent!r} learns a scalar reward: give agent_config['scalarize_weights'] "
+                f"for the {env.unwrapped.reward_dim} objectives of {experiment.env_id}"
+            )
+        env = LinearReward(env, weight=np.asarray(weights, dtype=np.float32))
+    return StepCounter(env), config
+
+
+def run_seed(
+    experiment_data: Mapping[str, Any],
+    seed: int,
+    media_dir: str | None = None,
+    report: Callable[[str, int], None] | None = None,
+) -> dict[str, Any]:
+    """Learn and evaluate one seed; returns the seed's results (the caller writes them).
+
+    ``report(kind, n)`` is told of progress: ``("learn", problems)`` and ``("eval", 1)``.
+    ``media_dir``: also record the policy map and write the rollout video there (done for one seed).
+    """
+    experiment = Experiment.from_dict(experiment_data)
+    env, config = make_learning_env(experiment)
+    eval_env = experiment.make_env()
+    reward_dim = getattr(eval_env.unwrapped, "reward_dim", 1)
+    weights = check_weights(experiment.weights, reward_dim) if reward_dim > 1 else np.ones((1, 1))
+    agent = agents_registry.make_agent(experiment.agent, env, seed, config)
+    env.reset(seed=seed)
+    can_learn = callable(getattr(agent, "learn", None))
+    curve = []
+    learned = 0
+    learn_seconds = eval_seconds = 0.0
+    for checkpoint in experiment.checkpoints:
+        if checkpoint > learned and can_learn:
+            start = time.perf_counter()
+            agent.learn(env, checkpoint - learned)
+            learn_seconds += time.perf_counter() - start
+            if report:
+                report("learn", checkpoint - learned)
+        learned = checkpoint
+        start = time.perf_counter()
+        metrics = evaluate(agent, eval_env, weights, experiment.gamma)
+        eval_seconds += time.perf_counter() - start
+        if report:
+            report("eval", 1)
+        curve.append({"problem": checkpoint, "env_steps": env.steps, **metrics})
+    result: dict[str, Any] = {
+        "version": RESULTS_VERSION,
+        "fingerprint": experiment.fingerprint(),
+        "seed": seed,
+        "complete": True,
+        "learned": can_learn,
+        "curve": curve,
+        "learn_seconds": learn_seconds,
+        "eval_seconds": eval_seconds,
+    }
+    if media_dir is not None:
+        from mo_lcs_envs.benchmark import media
+
+        # the map reads the env's own observations, so it needs an env without observation wrappers
+        result["policy_map"] = None if experiment.wrappers else media.policy_map(agent, eval_env, weights)
+        result["rollout_video"] = media.rollout_video(agent, experiment, weights, Path(media_dir))
+    return result
+
+
+# ------------------------------------------------------------------ backends
+def _run_local(
+    experiment: Experiment,
+    seeds: Sequence[int],
+    media_seed: int | None,
+    out: Path,
+    workers: int,
+    on_done,
+    progress,
+):
+    data = experiment.to_dict()
+    if workers <= 1 or len(seeds) == 1:
+        for seed in seeds:
+            media = str(out) if seed == media_seed else None
+            on_done(run_seed(data, seed, media, progress.update))
+        return
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")  # fork and pygame/threads do not mix
+    with context.Manager() as manager:
+        queue = manager.Queue()
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = [
+                pool.submit(_queued_run, data, seed, str(out) if seed == media_seed else None, queue)
+                for seed in seeds
+            ]
+            pending = set(futures)
+            while pending:
+                _drain(queue, progress)
+                done = {f for f in pending if f.done()}
+                for future in done:
+                    on_done(future.result())
+                pending -= done
+                if pending:
+                    time.sleep(0.05)
+            _drain(queue, progress)
+
+
+def _queued_run(data, seed, media, queue):
+    return run_seed(data, seed, media, lambda kind, n: queue.put((kind, n)))
+
+
+def _drain(queue, progress) -> None:
+    while True:
+        try:
+            kind, n = queue.get_nowait()
+        except Exception:  # queue.Empty from the manager proxy
+            return
+        progress.update(kind, n)
+
+
+def _run_ray(
+    experiment: Experiment,
+    seeds: Sequence[int],
+    media_seed: int | None,
+    out: Path,
+    workers: int,
+    on_done,
+    progress,
+):
+    try:
+        import ray
+    except ImportError:
+        raise ValueError("--backend ray needs Ray: pip install 'mo-lcs-envs[ray]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        ray.init(num_cpus=max(1, workers), include_dashboard=False, log_to_driver=False)
+    try:
+        remote = ray.remote(run_seed)
+        data = experiment.to_dict()
+        refs = {remote.remote(data, seed, str(out) if seed == media_seed else None): seed for seed in seeds}
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                result = ray.get(ref)
+                progress.update("learn", experiment.problems)
+                progress.update("eval", len(experiment.checkpoints))
+                on_done(result)
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+BACKENDS = {"local": _run_local, "ray": _run_ray}
+
+
+# ------------------------------------------------------------------ the whole run
+class _Progress:
+    """Two bars, learning problems and evaluation snapshots, over all pending seeds (tqdm if installed)."""
+
+    def __init__(self, total_problems: int, total_evals: int, enabled: bool) -> None:
+        self.bars: dict[str, Any] = {}
+        if not enabled:
+            return
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            return
+        self.bars["learn"] = tqdm(total=total_problems, desc="learning  (problems)", unit="pb", position=0)
+        self.bars["eval"] = tqdm(total=total_evals, desc="evaluation (snapshots)", unit="ev", position=1)
+
+    def update(self, kind: str, n: int) -> None:
+        if kind in self.bars:
+            self.bars[kind].update(n)
+
+    def close(self) -> None:
+        for bar in self.bars.values():
+            bar.close()
+
+
+def run(
+    experiment: Experiment,
+    out: str | Path,
+    *,
+    backend: str = "local",
+    workers: int | None = None,
+    progress: bool = True,
+    log: Callable[[str], None] = print,
+    plots: bool = True,
+) -> dict[str, Any]:
+    """Run every seed of ``experiment`` into ``out`` (reusing finished seeds) and summarise it."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
+    agents_registry.check_agent(experiment.agent)
+    if experiment.env_id not in gym.registry:
+        raise ValueError(f"unknown env id {experiment.env_id!r}; `mo-lcs list` shows the registered ids")
+    probe = experiment.make_env()  # fail on bad env kwargs or weights before anything is written
+    if experiment.weights is not None:
+        check_weights(experiment.weights, getattr(probe.unwrapped, "reward_dim", 1))
+    probe.close()
+    out_dir = prepare_out_dir(experiment, out)
+    results: dict[int, dict[str, Any]] = {}
+    for seed in experiment.seeds:
+        data = finished_seed(out_dir, experiment, seed)
+        if data is not None:
+            results[seed] = data
+    if results:
+        log(f"reusing the finished results of seed(s) {', '.join(map(str, sorted(results)))} in {out_dir}")
+    pending = [s for s in experiment.seeds if s not in results]
+    media_seed = (
+        experiment.seeds[0]
+        if experiment.seeds[0] in pending or not (out_dir / "rollout.gif").exists()
+        else None
+    )
+    if media_seed is not None and media_seed not in pending:
+        pending.insert(0, media_seed)  # the video needs the learned agent: relearn that seed once
+    workers = workers or min(len(pending), os.cpu_count() or 1) or 1
+
+    def on_done(result: dict[str, Any]) -> None:
+        write_json_atomic(seed_path(out_dir, result["seed"]), result)
+        results[result["seed"]] = result
+
+    if pending:
+        log(
+            f"running seed(s) {', '.join(map(str, pending))} of {experiment.name or experiment.env_id} "
+            f"({experiment.agent}, {experiment.problems} problems, backend {backend}, {workers} worker(s))"
+        )
+        bars = _Progress(
+            len(pending) * experiment.problems, len(pending) * len(experiment.checkpoints), progress
+        )
+        try:
+            BACKENDS[backend](experiment, pending, media_seed, out_dir, workers, on_done, bars)
+        finally:
+            bars.close()
+    summary = summarise(experiment, [results[s] for s in experiment.seeds])
+    write_json_atomic(out_dir / "summary.json", summary)
+    if plots:
+        from mo_lcs_envs.benchmark import plots as plotting
+
+        summary["plots"] = plotting.write_all(
+            experiment, summary, [results[s] for s in experiment.seeds], out_dir
+        )
+        write_json_atomic(out_dir / "summary.json", summary)
+    return summary
+
+
+def summarise(experiment: Experiment, seed_results: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Mean, standard deviation, min and max over seeds of every metric at every checkpoint."""
+    curves = [r["curve"] for r in seed_results]
+    checkpoints = []
+    for i, problem in enumerate(experiment.checkpoints):
+        row: dict[str, Any] = {"problem": problem}
+        for metric in (*SUMMARY_METRICS, "env_steps", "op_per_weight"):
+            values = [c[i][metric] for c in curves if metric in c[i]]
+            if not values:
+                continue
+            array = np.asarray(values, dtype=np.float64)
+            row[metric] = {
+                "mean": np.mean(array, axis=0).tolist(),
+                "std": np.std(array, axis=0).tolist(),
+                "min": np.min(array, axis=0).tolist(),
+                "max": np.max(array, axis=0).tolist(),
+            }
+        checkpoints.append(row)
+    learn = sum(r.get("learn_seconds", 0.0) for r in seed_results)
+    evaluation = sum(r.get("eval_seconds", 0.0) for r in seed_results)
+    return {
+        "experiment": experiment.to_dict(),
+        "seeds": [r["seed"] for r in seed_results],
+        "checkpoints": checkpoints,
+        "final": checkpoints[-1],
+        "learn_seconds": learn,
+        "eval_seconds": evaluation,
+        "eval_share": evaluation / (learn + evaluation) if learn + evaluation > 0 else math.nan,
+    }
+
+
+def format_table(summary: Mapping[str, Any], thesis: Mapping[str, str] | None = None) -> str:
+    """The final table: each metric's mean ± std over seeds, with the thesis' figure where there is one."""
+    final = summary["final"]
+    thesis = dict(thesis or summary["experiment"].get("thesis") or {})
+    n = len(summary["seeds"])
+    lines = [f"after {final['problem']} problems, {n} seed(s): mean ± std (min .. max)"]
+    header = f"{'metric':<18} {'ours':<34} thesis"
+    lines += [header, "-" * len(header)]
+    for metric in SUMMARY_METRICS:
+        if metric not in final:
+            continue
+        s = final[metric]
+        ours = f"{_fmt(s['mean'])} ± {_fmt(s['std'])} ({_fmt(s['min'])} .. {_fmt(s['max'])})"
+        lines.append(f"{metric:<18} {ours:<34} {thesis.get(metric, '')}")
+    if "op_per_weight" in final:
+        per = final["op_per_weight"]["mean"]
+        lines.append(f"{'op per weight':<18} " + " ".join(f"{v:.2f}" for v in per))
+    lines.append(
+        f"time: learning {summary['learn_seconds']:.1f} s, evaluation {summary['eval_seconds']:.1f} s "
+        f"({100 * summary['eval_share']:.0f} % evaluation)"
+    )
+    return "\n".join(lines)
+
+
+def _fmt(value: float) -> str:
+    value = float(value)
+    if value != value:
+        return "nan"
+    if abs(value) >= 1000:
+        return f"{value:,.0f}"
+    return f"{value:.3g}" if abs(value) < 10 else f"{value:.1f}"

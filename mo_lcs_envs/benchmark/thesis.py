@@ -1,0 +1,226 @@
+"""The thesis' experiments as named configs, each citing its section and figure or table.
+
+``mo-lcs experiments`` lists them; ``mo-lcs reproduce NAME`` runs one (and says which agent is missing
+when its agent has not landed yet). ``thesis`` holds the thesis' own figure for the final table; the
+thesis' absolute THV values use a reference point it does not state, so its THV figures are quoted as
+text and ours are best compared through ``thv_ratio`` = THV / THV*.
+"""
+
+from __future__ import annotations
+
+from mo_lcs_envs.benchmark.experiment import Experiment
+
+THIRTY_SEEDS = tuple(range(30))  # thesis: every curve averages 30 independent runs
+MAZE_WEIGHT = ((0.1, 0.9),)  # the thesis' reporting weight
+
+
+def _pareto_xcs_maze(maze: str, figure: str, distance: str, selection: str) -> Experiment:
+    return Experiment(
+        env_id=f"MOMaze{maze}-v0",
+        env_kwargs={"final_rewards": (1, 10)},
+        agent="pareto-xcs",
+        agent_config={"preset": "thesis_maze", "distance": distance, "selection": selection},
+        problems=3000,
+        eval_every=50,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        name=f"ch3-maze{maze}-pareto-xcs-{selection.lower()}-{distance}",
+        cite=f"thesis §3.4, {figure} (MO-XCS, {selection} with the {distance} distance)",
+        thesis={"op": "fluctuates below 100 % (Fig 3.5-3.7)"},
+    )
+
+
+def _moxcs_maze(maze: str, table: str, op_problems: str, thv_problems: str) -> Experiment:
+    return Experiment(
+        env_id=f"MOMaze{maze}-v0",
+        env_kwargs={"final_rewards": (30, 100)},
+        agent="moxcs",
+        agent_config={"preset": "thesis_maze"},
+        problems=3500,
+        eval_every=50,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        name=f"ch4-maze{maze}-moxcs",
+        cite=f"thesis §4.4, {table} (MOXCS, R1 = 30)",
+        thesis={
+            "op": f"100 % after {op_problems} problems",
+            "thv_ratio": f"optimal after {thv_problems} problems",
+        },
+    )
+
+
+EXPERIMENTS: dict[str, Experiment] = {}
+
+
+def _add(experiment: Experiment) -> None:
+    EXPERIMENTS[experiment.name] = experiment
+
+
+for _maze, _figure in (("4", "Fig 3.5"), ("5", "Fig 3.6"), ("6", "Fig 3.7")):
+    for _selection in ("A1", "A2"):
+        for _distance in ("single", "complete", "core", "jaccard"):
+            _add(_pareto_xcs_maze(_maze, _figure, _distance, _selection))
+
+_add(_moxcs_maze("4", "Table 4.1 / Fig 4.4", "400", "800"))
+_add(_moxcs_maze("5", "Table 4.2", "550", "1300"))
+_add(_moxcs_maze("6", "Table 4.3", "550", "1200"))
+_add(
+    Experiment(
+        env_id="MODeepSeaTreasureCorridor-v0",
+        agent="moxcs",
+        agent_config={"preset": "thesis_dst"},
+        problems=3500,
+        eval_every=50,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        name="ch4-dstc-moxcs",
+        cite="thesis §4.5.1, Fig 4.11 (MOXCS on Deep Sea Treasure Corridor)",
+        thesis={"op": "100 % after 50 problems"},
+    )
+)
+_add(
+    Experiment(
+        env_id="MODeepSeaTreasureCorridor-v0",
+        agent="pql",
+        problems=3500,
+        eval_every=50,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        name="ch4-dstc-pql",
+        cite="thesis §4.5.1, Fig 4.11 (PQL baseline on Deep Sea Treasure Corridor)",
+    )
+)
+_add(
+    Experiment(
+        env_id="MODeepSeaTreasure-v0",
+        agent="moxcs",
+        agent_config={"preset": "thesis_dst_integer"},
+        problems=3500,
+        eval_every=50,
+        seeds=THIRTY_SEEDS,
+        gamma=0.85,
+        name="ch4-dst-moxcs",
+        cite="thesis §4.5.2-4.5.3, Fig 4.12 and Tables 4.4-4.6 (MOXCS with integer conditions)",
+        thesis={"cardinality": "3-4 of 10 treasures found"},
+    )
+)
+_add(
+    Experiment(
+        env_id="MOTriFinalMaze-v0",
+        agent="moxcs",
+        agent_config={"preset": "thesis_maze"},
+        problems=500,
+        eval_every=50,
+        seeds=tuple(range(10)),
+        gamma=0.9,
+        name="ch4-trifinal-moxcs",
+        cite="thesis §4.5.3, Table 4.7 (treasures found on the three-final maze, 10 trials)",
+        thesis={"cardinality": "20 and 100 found, 130 never"},
+    )
+)
+for _agent, _label in (("moxcs", "MOXCS"), ("pql", "PQL")):
+    _add(
+        Experiment(
+            env_id="MOMultiMaze-v0",
+            agent=_agent,
+            agent_config={"preset": "thesis_maze"} if _agent == "moxcs" else {},
+            problems=1500,
+            eval_every=50,
+            seeds=THIRTY_SEEDS,
+            gamma=0.9,
+            name=f"ch4-multimaze-{_agent}",
+            cite=f"thesis §4.6.1, Fig 4.19 ({_label} on Multi-Maze)",
+            thesis={"thv": "PQL about 94000 after 1200 problems"}
+            if _agent == "pql"
+            else {"op": "100 % after 80 problems"},
+        )
+    )
+for _env, _figure in (("Env1", "Fig 5.12, 5.16, 5.18"), ("Env5", "Fig 5.13, 5.17, 5.19")):
+    _add(
+        Experiment(
+            env_id=f"CoinRun-{_env}-v0",
+            agent="xcs",
+            agent_config={"preset": "thesis_coinrun"},
+            problems=300,
+            eval_every=10,
+            seeds=THIRTY_SEEDS,
+            gamma=0.9,
+            name=f"ch5-coinrun-{_env.lower()}-xcs",
+            cite=f"thesis §5.4, {_figure} (single-objective CoinRun, steps to the coin)",
+        )
+    )
+    _add(
+        Experiment(
+            env_id=f"MOCoinRunStepVsReward-{_env}-v0",
+            agent="moxcs",
+            agent_config={"preset": "thesis_coinrun"},
+            problems=1000,
+            eval_every=50,
+            seeds=THIRTY_SEEDS,
+            gamma=0.9,
+            name=f"ch5-stepvsreward-{_env.lower()}-moxcs",
+            cite="thesis §5.6.2, Fig 5.26-5.33 (Step vs Reward: which coin, how many steps)",
+        )
+    )
+for _block in ("Block4", "Block7"):
+    _add(
+        Experiment(
+            env_id=f"MOCoinRunJumpBlock-{_block}-v0",
+            agent="moxcs",
+            agent_config={"preset": "thesis_coinrun"},
+            problems=1000,
+            eval_every=50,
+            seeds=THIRTY_SEEDS,
+            gamma=0.9,
+            name=f"ch5-jumpblock-{_block.lower()}-moxcs",
+            cite="thesis §5.8.3, Tables 5.4-5.7 (Jump Block)",
+        )
+    )
+_add(
+    Experiment(
+        env_id="MOMountainCarZeroThrottle-v0",
+        agent="xcs",
+        agent_config={"preset": "thesis_mountain_car", "scalarize_weights": (1.0, 0.0)},
+        problems=200,
+        eval_every=5,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        weights=((1.0, 0.0),),
+        wrappers=("DiscretizeObservation", "BinaryObservation"),
+        name="ch6-mountaincar-xcs",
+        cite="thesis §6.5, Fig 6.3 and Table 6.3 (steps to goal, single objective)",
+        thesis={"steps": "best average 244 steps"},
+    )
+)
+_add(
+    Experiment(
+        env_id="MOMountainCarZeroThrottle-v0",
+        agent="q-learning",
+        agent_config={"scalarize_weights": (1.0, 0.0)},
+        problems=200,
+        eval_every=5,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        weights=((1.0, 0.0),),
+        wrappers=("DiscretizeObservation",),
+        name="ch6-mountaincar-q-learning",
+        cite="thesis §6.5, Fig 6.4 and Table 6.3 (Q-learning baseline)",
+        thesis={"steps": "best average 426 steps"},
+    )
+)
+_add(
+    Experiment(
+        env_id="MOMountainCarZeroThrottle-v0",
+        agent="moxcs",
+        agent_config={"preset": "thesis_mountain_car"},
+        problems=200,
+        eval_every=5,
+        seeds=THIRTY_SEEDS,
+        gamma=0.9,
+        weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
+        wrappers=("DiscretizeObservation", "BinaryObservation"),
+        name="ch6-mountaincar-moxcs",
+        cite="thesis §6.6, Table 6.5 and Fig 6.5 (MOXCS, three weights)",
+        thesis={"steps": "one successful run reported"},
+    )
+)

@@ -1,0 +1,220 @@
+"""The benchmark harness and the `mo-lcs` command, tried as a user would."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mo_lcs_envs.benchmark import Experiment, ExperimentMismatch, UnknownAgent, make_agent, run
+from mo_lcs_envs.benchmark.cli import main
+from mo_lcs_envs.evaluation import evaluate
+
+TESTS = Path(__file__).parent
+SMALL = {"env_id": "MOMaze4-v0", "problems": 20, "eval_every": 10}
+
+
+def cli(*args: str, env: dict | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
+    environ = {**os.environ, "PYTHONPATH": str(TESTS), **(env or {})}
+    return subprocess.run(
+        [sys.executable, "-m", "mo_lcs_envs.benchmark.cli", *args],
+        capture_output=True,
+        text=True,
+        env=environ,
+        timeout=timeout,
+    )
+
+
+@pytest.fixture(autouse=True)
+def third_party_on_path(monkeypatch):
+    monkeypatch.syspath_prepend(str(TESTS))
+
+
+def test_run_writes_results_plots_and_video_then_reuses_finished_seeds(tmp_path, capsys):
+    experiment = Experiment(agent="random", seeds=(0, 1), **SMALL)
+    summary = run(experiment, tmp_path, progress=False, workers=1)
+    assert [c["problem"] for c in summary["checkpoints"]] == [0, 10, 20]
+    for name in (
+        "experiment.json",
+        "summary.json",
+        "learning_curves.png",
+        "front.png",
+        "policy_map.png",
+        "rollout.gif",
+    ):
+        assert (tmp_path / name).is_file(), name
+    seeds = sorted(p.name for p in (tmp_path / "seeds").iterdir())
+    assert seeds == ["seed_0.json", "seed_1.json"]
+    first = json.loads((tmp_path / "seeds" / "seed_1.json").read_text())
+    assert first["complete"] and first["curve"][-1]["env_steps"] > 0
+    assert {"thv", "thv_star", "op", "op_per_weight", "front_recall", "front_precision", "hv_start"} <= set(
+        first["curve"][-1]
+    )
+    capsys.readouterr()
+    again = run(experiment.with_seeds((0, 1, 2)), tmp_path, progress=False, workers=1)
+    out = capsys.readouterr().out
+    assert "reusing the finished results of seed(s) 0, 1" in out and "running seed(s) 2" in out
+    assert again["seeds"] == [0, 1, 2]
+    assert json.loads((tmp_path / "seeds" / "seed_1.json").read_text()) == first  # untouched
+    assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_a_different_experiment_in_the_same_folder_is_an_error(tmp_path):
+    run(Experiment(agent="random", **SMALL), tmp_path, progress=False, plots=False)
+    with pytest.raises(ExperimentMismatch, match="problems"):
+        run(Experiment(agent="random", **{**SMALL, "problems": 30}), tmp_path, progress=False, plots=False)
+
+
+def test_seeds_are_deterministic_and_parallel_equals_sequential(tmp_path):
+    experiment = Experiment(agent="third_party_agent:SlowLearner", seeds=(0, 1), **SMALL)
+    a = run(experiment, tmp_path / "a", progress=False, workers=1, plots=False)
+    b = run(experiment, tmp_path / "b", progress=False, workers=2, plots=False)
+    assert a["checkpoints"] == b["checkpoints"]
+
+
+def test_third_party_agent_with_only_act_from_python_and_cli(tmp_path):
+    from third_party_agent import AlwaysEast
+
+    result = evaluate(AlwaysEast(), "MOMaze4-v0")
+    assert 0 <= result["op"] < 1
+    done = cli(
+        "bench",
+        "--agent",
+        "third_party_agent:AlwaysEast",
+        "--env",
+        "MOMaze4-v0",
+        "--problems",
+        "10",
+        "--seeds",
+        "1",
+        "--eval-every",
+        "10",
+        "--out",
+        str(tmp_path / "run"),
+        "--no-progress",
+    )
+    assert done.returncode == 0, done.stderr
+    assert "thv_ratio" in done.stdout and (tmp_path / "run" / "rollout.gif").is_file()
+
+
+def test_killed_run_resumes_without_redoing_finished_seeds(tmp_path):
+    out = tmp_path / "run"
+    args = (
+        "bench",
+        "--agent",
+        "third_party_agent:SlowLearner",
+        "--config",
+        '{"die_on_seed": 1}',
+        "--env",
+        "MOMaze4-v0",
+        "--problems",
+        "10",
+        "--eval-every",
+        "5",
+        "--seeds",
+        "3",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--no-progress",
+    )
+    killed = cli(*args, env={"MO_LCS_TEST_DIE": "1"})
+    assert killed.returncode == 3  # died hard in the middle of seed 1
+    assert sorted(p.name for p in (out / "seeds").iterdir()) == ["seed_0.json"]
+    assert not list(out.rglob("*.tmp")) or all(p.name.startswith(".") for p in out.rglob("*.tmp"))
+    seed0 = (out / "seeds" / "seed_0.json").read_text()
+    resumed = cli(*args)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "reusing the finished results of seed(s) 0" in resumed.stdout
+    assert "running seed(s) 1, 2" in resumed.stdout
+    assert (out / "seeds" / "seed_0.json").read_text() == seed0
+    json.loads((out / "summary.json").read_text())
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["bench", "--agent", "nobody", "--env", "MOMaze4-v0", "--out", "X"], "unknown agent"),
+        (["bench", "--agent", "random", "--env", "NoSuchEnv-v0", "--out", "X"], "unknown env"),
+        (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--problems", "0", "--out", "X"], "positive"),
+        (
+            ["bench", "--agent", "random", "--env", "MOMaze4-v0", "--weights", "0.5,0.6", "--out", "X"],
+            "sum to 1",
+        ),
+        (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--weights", "1,0,0", "--out", "X"], "shape"),
+        (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--out", "FILE"], "is a file"),
+        (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--config", "{bad", "--out", "X"], "JSON"),
+        (["bench", "--agent", "nomodule:Agent", "--env", "MOMaze4-v0", "--out", "X"], "cannot import"),
+        (["reproduce", "no-such-experiment"], "unknown experiment"),
+        (["render", "--env", "NoSuchEnv-v0", "--out", "x.gif"], "unknown env"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, args, message):
+    (tmp_path / "FILE").write_text("not a folder")
+    args = [str(tmp_path / a) if a in ("X", "FILE") else a for a in args]
+    with pytest.raises(SystemExit) if "--problems" in args else _no_exit():
+        code = main(args)
+        assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) <= 2 and "Traceback" not in err
+
+
+class _no_exit:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_problems_zero_exits_2():
+    with pytest.raises(SystemExit) as info:
+        main(["bench", "--agent", "random", "--env", "MOMaze4-v0", "--problems", "0", "--out", "x"])
+    assert info.value.code == 2
+
+
+def test_list_experiments_render(tmp_path, capsys):
+    assert main(["list"]) == 0
+    listing = capsys.readouterr().out
+    assert "MOMaze4-v0" in listing and "MODeepSeaTreasure-v0" in listing
+    assert main(["experiments"]) == 0
+    experiments = capsys.readouterr().out
+    assert "ch4-maze4-moxcs" in experiments and "Table 4.1" in experiments
+    assert (
+        main(["render", "--env", "MOMaze4-v0", "--out", str(tmp_path / "r.gif"), "--weights", "0.1,0.9"]) == 0
+    )
+    assert (tmp_path / "r.gif").is_file()
+
+
+def test_reproduce_says_which_agent_is_missing(capsys):
+    from mo_lcs_envs.benchmark import is_available
+
+    if is_available("pareto-xcs"):
+        pytest.skip("ParetoXCS has landed")
+    assert main(["reproduce", "ch3-maze4-pareto-xcs-a2-core"]) == 2
+    assert "needs agent 'pareto-xcs'" in capsys.readouterr().err
+
+
+def test_unknown_agent_and_config_errors(tmp_path):
+    import gymnasium as gym
+
+    env = gym.make("MOMaze4-v0")
+    with pytest.raises(UnknownAgent):
+        make_agent("nobody", env, 0)
+    with pytest.raises(ValueError, match="no config"):
+        make_agent("random", env, 0, {"n": 3})
+
+
+def test_ray_backend_gives_the_local_numbers(tmp_path):
+    pytest.importorskip("ray")
+    experiment = Experiment(agent="third_party_agent:SlowLearner", seeds=(0, 1), **SMALL)
+    local = run(experiment, tmp_path / "local", progress=False, plots=False, workers=1)
+    env = {**os.environ, "PYTHONPATH": str(TESTS) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    os.environ["PYTHONPATH"] = env["PYTHONPATH"]  # Ray's workers import the third party's module
+    remote = run(experiment, tmp_path / "ray", progress=False, plots=False, backend="ray", workers=2)
+    assert remote["checkpoints"] == local["checkpoints"]

@@ -1,0 +1,36 @@
+"""A third party's agents, known to the harness only as module:Class (tests put this folder on the path)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+
+class AlwaysEast:
+    """Only ``act``: the protocol needs nothing else."""
+
+    def act(self, obs, weights):
+        return 1
+
+
+class SlowLearner:
+    """A learner that records how much it learned; dies on one seed when asked (to test resuming)."""
+
+    def __init__(self, observation_space, action_space, reward_dim, seed=0, die_on_seed=None):
+        self.action_space, self.seed = action_space, seed
+        self.rng = np.random.default_rng(seed)
+        self.die_on_seed = die_on_seed
+
+    def learn(self, env, n_problems):
+        if self.die_on_seed == self.seed and os.environ.get("MO_LCS_TEST_DIE") == "1":
+            os._exit(3)  # a hard kill: no cleanup, no exception
+        for _ in range(n_problems):
+            env.reset(seed=int(self.rng.integers(2**31)))
+            for _ in range(5):
+                *_, terminated, truncated, _ = env.step(int(self.rng.integers(self.action_space.n)))
+                if terminated or truncated:
+                    break
+
+    def act(self, obs, weights):
+        return int(self.rng.integers(self.action_space.n))
