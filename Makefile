@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 # Headless by default: no window opens in tests or on CI.
 HEADLESS := SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy PYGAME_HIDE_SUPPORT_PROMPT=1
-OUT    ?= demo-output
+OUT    ?= runs/demo
 
 .PHONY: demo test test-slow lint typecheck docs bench clean
 
@@ -43,4 +43,4 @@ bench: $(STAMP)
 	$(HEADLESS) $(BIN)/python benchmarks/bench_gridworld.py
 
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache .hypothesis build dist
+	rm -rf $(VENV) runs .pytest_cache .hypothesis build dist

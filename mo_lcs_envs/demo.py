@@ -1,12 +1,14 @@
-"""A tour of the suite in one command (what ``make demo`` runs until the benchmark harness exists).
+"""The main job, what ``make demo`` runs: a tour of the suite and a real benchmark.
 
-    python -m mo_lcs_envs.demo [--out DIR]
+    python -m mo_lcs_envs.demo [--out DIR] [--agent NAME] [--problems N] [--seeds K]
 
 1. Prints every registered id with its reward space and the summary line of its class docstring.
 2. Prints the Pareto front of ``MODeepSeaTreasure-v0`` (gamma 1, from the surface cell) and its
    hypervolume with respect to ``env.unwrapped.hv_reference_point()``.
-3. Renders three episodes of ``MOMaze4-v0`` under a greedy policy that walks the shortest path to the
-   G treasure, to ``DIR/maze4_rollout.gif``, and prints each episode's return.
+3. Benchmarks the best available baseline (MOXCS once it has landed, else the random agent) on
+   ``MOMaze4-v0`` over a few seeds with the protocol of ``mo_lcs_envs.evaluation``, prints the table
+   (THV, THV*, %OP per weight, front recall and precision ...) and writes the learning curves, the front,
+   the policy map and a rollout video into ``DIR`` (default ``runs/demo``).
 """
 
 from __future__ import annotations
@@ -22,27 +24,19 @@ import argparse
 import importlib
 import inspect
 import sys
-from collections import deque
 from collections.abc import Sequence
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
-from mo_lcs_envs.core.cells import Cell
-from mo_lcs_envs.core.grid_world import COMPASS_MOVES, Position
 from mo_lcs_envs.evaluation import hypervolume
 from mo_lcs_envs.registration import ENV_TABLE
 
 FRONT_ID = "MODeepSeaTreasure-v0"
 FRONT_START = (0, 0)
 ROLLOUT_ID = "MOMaze4-v0"
-ROLLOUT_GOAL = "G"  # the far, large treasure (100) of Maze4
-ROLLOUT_EPISODES = 3
-ROLLOUT_SEED = 0
-GIF_FPS = 4
-GIF_NAME = "maze4_rollout.gif"
-DEFAULT_OUT = "demo-output"
+DEFAULT_OUT = "runs/demo"
 
 
 def summary_line(entry_point: str) -> str:
@@ -104,59 +98,51 @@ def show_front() -> None:
     print(f"\nhypervolume {number(hypervolume(front, ref))} (reference point {vector(ref)})")
 
 
-def shortest_path_actions(layout: Sequence[str], start: Position, goal_char: str) -> list[int]:
-    """Actions (0..3 = north, east, south, west) of a shortest path from ``start`` to a ``goal_char``
-    cell, by breadth-first search over the map; other final cells end the episode, so they block."""
-    parents: dict[Position, tuple[Position, int] | None] = {start: None}
-    queue = deque([start])
-    while queue:
-        cell = queue.popleft()
-        if layout[cell[0]][cell[1]] == goal_char:
-            actions = []
-            while parents[cell] is not None:
-                cell, action = parents[cell]  # type: ignore[misc]
-                actions.append(action)
-            return actions[::-1]
-        if cell != start and layout[cell[0]][cell[1]] in Cell.FINALS:
-            continue
-        for action, (dr, dc) in enumerate(COMPASS_MOVES):
-            r, c = cell[0] + dr, cell[1] + dc
-            inside = 0 <= r < len(layout) and 0 <= c < len(layout[0])
-            if inside and layout[r][c] in Cell.PASSABLE and (r, c) not in parents:
-                parents[(r, c)] = (cell, action)
-                queue.append((r, c))
-    raise ValueError(f"no path from {start} to a {goal_char!r} cell")
+# The best available baseline first: the demo runs the first one whose agent has landed.
+DEMO_AGENTS: tuple[tuple[str, dict, int, int], ...] = (
+    # (agent, config, problems, eval_every)
+    ("moxcs", {"preset": "thesis_maze"}, 600, 50),
+    ("pql", {}, 600, 50),
+    ("random", {}, 100, 25),
+)
+DEMO_SEEDS = 3
+DEMO_GAMMA = 0.9
 
 
-def rollout(out_dir: Path) -> None:
-    from mo_lcs_envs.rendering import save_gif  # needs Pillow, the "media" extra
+def benchmark(
+    out_dir: Path, agent: str | None, problems: int | None, seeds: int, eval_every: int | None
+) -> int:
+    """A real benchmark: the best available baseline on MOMaze4-v0, plots and a rollout video in out_dir."""
+    from mo_lcs_envs.benchmark import Experiment, format_table, is_available, run
 
-    env = gym.make(ROLLOUT_ID, render_mode="rgb_array")
-    layout = env.unwrapped.layout  # type: ignore[attr-defined]
-    frames: list[np.ndarray] = []
-    returns = []
-    print(
-        f"\n{ROLLOUT_ID}: {ROLLOUT_EPISODES} episodes following the shortest path to {ROLLOUT_GOAL!r} "
-        f"(seed {ROLLOUT_SEED}):\n"
+    if agent is None:
+        agent, config, default_problems, default_every = next(a for a in DEMO_AGENTS if is_available(a[0]))
+    else:
+        config, default_problems, default_every = next(
+            ((c, p, e) for a, c, p, e in DEMO_AGENTS if a == agent), ({}, 100, 25)
+        )
+    experiment = Experiment(
+        env_id=ROLLOUT_ID,
+        env_kwargs={"final_rewards": (30, 100)},
+        agent=agent,
+        agent_config=config,
+        problems=problems or default_problems,
+        eval_every=eval_every or default_every,
+        seeds=tuple(range(seeds)),
+        gamma=DEMO_GAMMA,
+        name=f"demo-{agent}",
+        cite="thesis §4.4 set-up (Maze4, final rewards (30, 100), gamma 0.9, 11 weights)",
     )
-    try:
-        for episode in range(ROLLOUT_EPISODES):
-            _, info = env.reset(seed=ROLLOUT_SEED if episode == 0 else None)
-            frames.append(env.render())
-            total = np.zeros(env.unwrapped.reward_dim)  # type: ignore[attr-defined]
-            start = info["cell"]
-            for action in shortest_path_actions(layout, start, ROLLOUT_GOAL):
-                _, reward, terminated, truncated, info = env.step(action)
-                total += reward
-                frames.append(env.render())
-                if terminated or truncated:
-                    break
-            returns.append((str(episode + 1), str(start), str(info["cell"]), vector(total)))
-    finally:
-        env.close()
-    print_table(("episode", "start", "end", "return [time, treasure]"), returns)
-    path = save_gif(frames, out_dir / GIF_NAME, fps=GIF_FPS)
-    print(f"\nwrote {path} ({len(frames)} frames at {GIF_FPS} fps)")
+    print(
+        f"\nBenchmark: {agent} on {ROLLOUT_ID}, {experiment.problems} problems x {seeds} seeds -> {out_dir}\n"
+    )
+    summary = run(experiment, out_dir, progress=sys.stderr.isatty())
+    print()
+    print(format_table(summary))
+    print(f"\nwrote to {out_dir}:")
+    for path in [*summary.get("plots", []), str(out_dir / "rollout.gif"), str(out_dir / "summary.json")]:
+        print(f"  {path}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -164,24 +150,24 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m mo_lcs_envs.demo",
         description=(
             "List every registered id, print the Pareto front and hypervolume of Deep Sea Treasure, and "
-            f"render a greedy rollout of {ROLLOUT_ID} to DIR/{GIF_NAME}."
+            f"benchmark the best available baseline on {ROLLOUT_ID} (results, plots and a rollout video)."
         ),
     )
     parser.add_argument(
-        "--out", metavar="DIR", default=DEFAULT_OUT, help=f"directory for the GIF (default: {DEFAULT_OUT})"
+        "--out", metavar="DIR", default=DEFAULT_OUT, help=f"output folder (default: {DEFAULT_OUT})"
     )
+    parser.add_argument("--agent", default=None, help="an agent name (default: the best available baseline)")
+    parser.add_argument("--problems", type=int, default=None, help="learning problems per seed")
+    parser.add_argument("--eval-every", type=int, default=None, help="problems between evaluations")
+    parser.add_argument("--seeds", type=int, default=DEMO_SEEDS, help=f"seeds (default: {DEMO_SEEDS})")
     args = parser.parse_args(argv)
     list_ids()
     show_front()
     try:
-        rollout(Path(args.out))
-    except ImportError as error:
-        print(f"\ncannot write the rollout GIF: {error}", file=sys.stderr)
-        return 1
-    except OSError as error:
-        print(f"\ncannot write to {args.out}: {error}", file=sys.stderr)
-        return 1
-    return 0
+        return benchmark(Path(args.out), args.agent, args.problems, args.seeds, args.eval_every)
+    except (ImportError, OSError, ValueError) as error:
+        print(f"\ndemo: error: {error}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -35,16 +35,12 @@ def test_generated_docs_are_up_to_date():
     )
 
 
-def test_demo_writes_a_gif_and_prints_every_id_and_the_dst_front(tmp_path):
-    result = run("-m", "mo_lcs_envs.demo", "--out", str(tmp_path))
+def test_demo_prints_every_id_the_dst_front_and_a_benchmark_with_plots_and_video(tmp_path):
+    # the random agent and a short run keep this fast; `make demo` runs the best baseline for longer
+    args = ("--out", str(tmp_path), "--agent", "random", "--problems", "20", "--eval-every", "10", "--seeds", "2")
+    result = run("-m", "mo_lcs_envs.demo", *args)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "Traceback" not in result.stderr
-
-    gif = tmp_path / "maze4_rollout.gif"
-    assert gif.is_file()
-    with Image.open(gif) as image:
-        assert image.n_frames > 1
-    assert str(gif) in result.stdout
 
     for env_id in mo_lcs_envs.ENV_IDS:
         assert env_id in result.stdout
@@ -54,3 +50,11 @@ def test_demo_writes_a_gif_and_prints_every_id_and_the_dst_front(tmp_path):
     for time, treasure in [(-1, 20), (-3, 100), (-8, 320), (-19, 3000)]:
         assert any(line.split() == [str(time), str(treasure)] for line in lines), (time, treasure)
     assert "hypervolume" in result.stdout
+
+    assert "after 20 problems, 2 seed(s)" in result.stdout and "thv_star" in result.stdout
+    gif = tmp_path / "rollout.gif"
+    with Image.open(gif) as image:
+        assert image.n_frames > 1
+    for name in ("learning_curves.png", "front.png", "policy_map.png", "summary.json"):
+        assert (tmp_path / name).is_file(), name
+        assert str(tmp_path / name) in result.stdout

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 
 from mo_lcs_envs.benchmark.experiment import Experiment
+from mo_lcs_envs.evaluation.protocol import start_cell
 
 VIDEO_FPS = 4
 VIDEO_WEIGHTS = 3  # the first, middle and last evaluation weight
@@ -18,17 +19,6 @@ VIDEO_MAX_FRAMES = 400  # per weight: long enough for any grid world, a CoinRun 
 def video_weights(weights: np.ndarray) -> np.ndarray:
     index = sorted({0, len(weights) // 2, len(weights) - 1})
     return weights[index[:VIDEO_WEIGHTS]]
-
-
-def demo_start(env: gym.Env) -> tuple[int, int] | None:
-    """Where the video starts: the fixed start, else the open cell with the richest front, else reset's."""
-    base = env.unwrapped
-    if getattr(base, "fixed_start", None) is not None:
-        return base.fixed_start
-    if hasattr(base, "pareto_fronts"):
-        fronts = base.pareto_fronts()
-        return max(base.open_cells, key=lambda c: len(fronts[c]))
-    return None
 
 
 def policy_map(agent: Any, env: gym.Env, weights: np.ndarray) -> dict[str, Any] | None:
@@ -50,7 +40,7 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
     from mo_lcs_envs.rendering import save_gif
 
     env = experiment.make_env(render_mode="rgb_array")
-    start = demo_start(env)
+    start = start_cell(env)
     frames = []
     for w in video_weights(weights):
         options = None if start is None else {"start": start}

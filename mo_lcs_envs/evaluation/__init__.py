@@ -16,6 +16,7 @@ from mo_lcs_envs.evaluation.protocol import (
     reference_point,
     rollout,
     sparsity,
+    start_cell,
     thv,
     thv_star,
 )
@@ -37,6 +38,7 @@ __all__ = [
     "reference_point",
     "rollout",
     "sparsity",
+    "start_cell",
     "thv",
     "thv_star",
 ]

@@ -135,6 +135,18 @@ def reference_point(env: gym.Env, gamma: float = 1.0) -> np.ndarray:
     return np.minimum(0.0, np.asarray(base.reward_space.low, dtype=np.float64)) * horizon
 
 
+def start_cell(env: gym.Env, fronts: dict | None = None) -> tuple[int, int] | None:
+    """The cell the start-state metrics use: the env's fixed start, else the open cell whose front has the
+    most points (the first in row-major order), so that the start-state front shows a trade-off."""
+    base = env.unwrapped
+    if getattr(base, "fixed_start", None) is not None:
+        return base.fixed_start
+    if not _has_cells(env):
+        return None
+    fronts = fronts if fronts is not None else base.pareto_fronts()
+    return max(base.open_cells, key=lambda c: len(fronts[c]))
+
+
 def _has_cells(env: gym.Env) -> bool:
     return hasattr(env.unwrapped, "open_cells") and hasattr(env.unwrapped, "pareto_front")
 
@@ -252,7 +264,7 @@ def evaluate(
     """Every metric of the protocol for one snapshot of ``agent``.
 
     Grid worlds: ``thv``, ``thv_star``, ``op``, ``op_per_weight``, ``front_recall``, ``front_precision``
-    (averaged over open cells), and from the start cell (the fixed start, else the first open cell)
+    (averaged over open cells), and from the start cell (:func:`start_cell`)
     ``hv_start``, ``hv_start_star``, ``cardinality``, ``sparsity``, ``expected_utility``, ``igd`` and
     ``returns_start``. Other envs: the start-state metrics from ``reset(seed=0)`` plus task metrics
     (``steps_per_weight``, ``returns_per_weight`` undiscounted, and ``coins_per_weight`` when the env
@@ -282,7 +294,7 @@ def evaluate(
         recalls.append(front_recall(learned, front))
         precisions.append(front_precision(learned, front))
     n_cells = len(fronts)
-    start = base.fixed_start if getattr(base, "fixed_start", None) is not None else base.open_cells[0]
+    start = start_cell(env, fronts)
     start_returns = returns[start]
     start_front = fronts[start]
     estimate = non_dominated(start_returns)
