@@ -37,7 +37,18 @@ def test_generated_docs_are_up_to_date():
 
 def test_demo_prints_every_id_the_dst_front_and_a_benchmark_with_plots_and_video(tmp_path):
     # the random agent and a short run keep this fast; `make demo` runs the best baseline for longer
-    args = ("--out", str(tmp_path), "--agent", "random", "--problems", "20", "--eval-every", "10", "--seeds", "2")
+    args = (
+        "--out",
+        str(tmp_path),
+        "--agent",
+        "random",
+        "--problems",
+        "20",
+        "--eval-every",
+        "10",
+        "--seeds",
+        "2",
+    )
     result = run("-m", "mo_lcs_envs.demo", *args)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "Traceback" not in result.stderr
@@ -58,3 +69,34 @@ def test_demo_prints_every_id_the_dst_front_and_a_benchmark_with_plots_and_video
     for name in ("learning_curves.png", "front.png", "policy_map.png", "summary.json"):
         assert (tmp_path / name).is_file(), name
         assert str(tmp_path / name) in result.stdout
+
+
+def test_benchmark_your_agent_example_runs(tmp_path):
+    """docs/examples/my_agent.py, the example of docs/benchmark.md, runs and learns something."""
+    import importlib.util
+    import sys
+
+    from mo_lcs_envs.benchmark import Experiment, run
+
+    path = ROOT / "docs" / "examples" / "my_agent.py"
+    sys.path.insert(0, str(path.parent))
+    try:
+        spec = importlib.util.spec_from_file_location("my_agent", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        sys.modules["my_agent"] = module
+        experiment = Experiment(
+            env_id="MOMaze4-v0",
+            agent="my_agent:GreedyQ",
+            problems=200,
+            eval_every=100,
+            seeds=(0,),
+            gamma=0.9,
+            agent_config={"w": (0.5, 0.5)},
+        )
+        summary = run(experiment, tmp_path, progress=False, plots=False)
+    finally:
+        sys.path.remove(str(path.parent))
+        sys.modules.pop("my_agent", None)
+    op = [row["op"]["mean"] for row in summary["checkpoints"]]
+    assert op[-1] > op[0]  # it learns

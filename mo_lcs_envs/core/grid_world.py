@@ -362,6 +362,8 @@ class GridWorld(gym.Env):
         return self._distance_cache
 
     def _checked_action(self, action: Any) -> int:
+        if isinstance(action, np.integer) and 0 <= action < self._n_actions:  # what argmax returns
+            return int(action)
         if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise InvalidAction(
                 f"action {action!r} of type {type(action).__name__} is not in {self.action_space}: "

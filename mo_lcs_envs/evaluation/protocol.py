@@ -77,21 +77,24 @@ def _episode(
     """One greedy episode: (discounted return, undiscounted return, steps, last info)."""
     obs, info = env.reset(seed=seed, options=options)
     reward_dim = env.unwrapped.reward_dim
-    discounted = np.zeros(reward_dim)
-    total = np.zeros(reward_dim)
+    # Python floats: this loop runs 25 cells x 11 weights x the episode length per snapshot
+    discounted = [0.0] * reward_dim
+    total = [0.0] * reward_dim
     discount = 1.0
     limit = _max_steps(env)
     steps = 0
+    step, act = env.step, agent.act
     while steps < limit:
-        obs, reward, terminated, truncated, info = env.step(agent.act(obs, weights))
-        reward = np.asarray(reward, dtype=np.float64)
-        discounted += discount * reward
-        total += reward
+        obs, reward, terminated, truncated, info = step(act(obs, weights))
+        values = np.asarray(reward, dtype=np.float64).reshape(-1).tolist()
+        for i, value in enumerate(values):
+            discounted[i] += discount * value
+            total[i] += value
         discount *= gamma
         steps += 1
         if terminated or truncated:
             break
-    return discounted, total, steps, info
+    return np.array(discounted), np.array(total), steps, info
 
 
 def rollout(
