@@ -13,7 +13,7 @@ OUT    ?= runs/demo
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,ray]"
+	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,video,ray]"
 	touch $(STAMP)
 
 demo: $(STAMP)

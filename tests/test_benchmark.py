@@ -218,3 +218,18 @@ def test_ray_backend_gives_the_local_numbers(tmp_path):
     os.environ["PYTHONPATH"] = env["PYTHONPATH"]  # Ray's workers import the third party's module
     remote = run(experiment, tmp_path / "ray", progress=False, plots=False, backend="ray", workers=2)
     assert remote["checkpoints"] == local["checkpoints"]
+
+
+def test_mp4_written_when_an_encoder_is_installed(tmp_path):
+    from mo_lcs_envs.rendering import mp4_available
+
+    if not mp4_available():
+        pytest.skip("imageio-ffmpeg is not installed")
+    run(Experiment(agent="random", **SMALL), tmp_path, progress=False, plots=False)
+    import imageio.v2 as imageio
+
+    video = tmp_path / "rollout.mp4"
+    assert video.stat().st_size > 1000
+    reader = imageio.get_reader(video)
+    assert reader.get_meta_data()["fps"] == 4
+    assert reader.get_data(0).shape == (8 * 48, 8 * 48, 3)

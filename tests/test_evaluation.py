@@ -168,6 +168,7 @@ def test_envs_without_cells_get_start_and_task_metrics():
     assert result["steps_per_weight"] == [1000, 1000, 1000]  # always pushing right never climbs out
     assert result["returns_per_weight"][0] == [-1000.0, -1000.0]
     assert result["hv_start"] == 0.0  # the reference point is the worst return: nothing dominates it
+    assert result["zero_throttle_per_weight"] == [0, 0, 0]
     ref = reference_point(gym.make("MOMountainCarZeroThrottle-v0"))
     np.testing.assert_array_equal(ref, [-1000.0, -1000.0])
 

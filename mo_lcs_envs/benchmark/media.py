@@ -53,6 +53,10 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
                 break
         frames.extend([frames[-1]] * 2)  # a short pause between weights
     env.close()
+    from mo_lcs_envs.rendering import mp4_available, save_mp4
+
+    if mp4_available():  # an MP4 too when an encoder is installed (the `video` extra)
+        save_mp4(frames, out / "rollout.mp4", fps=VIDEO_FPS)
     try:
         return str(save_gif(frames, out / "rollout.gif", fps=VIDEO_FPS))
     except ImportError:

@@ -113,6 +113,9 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
     - v0: initial release
     """
 
+    #: The action the second objective rewards (read by the evaluation protocol's task metrics).
+    zero_throttle_action = ZERO_THROTTLE
+
     reward_space: Box
     reward_dim: int
 

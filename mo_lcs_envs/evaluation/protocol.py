@@ -72,9 +72,16 @@ def _max_steps(env: gym.Env) -> int:
 
 
 def _episode(
-    agent: Agent, env: gym.Env, weights: np.ndarray, options: dict | None, seed: int | None, gamma: float
+    agent: Agent,
+    env: gym.Env,
+    weights: np.ndarray,
+    options: dict | None,
+    seed: int | None,
+    gamma: float,
+    actions: list | None = None,
 ):
-    """One greedy episode: (discounted return, undiscounted return, steps, last info)."""
+    """One greedy episode: (discounted return, undiscounted return, steps, last info); the actions taken
+    are appended to ``actions`` when given."""
     obs, info = env.reset(seed=seed, options=options)
     reward_dim = env.unwrapped.reward_dim
     # Python floats: this loop runs 25 cells x 11 weights x the episode length per snapshot
@@ -85,7 +92,10 @@ def _episode(
     steps = 0
     step, act = env.step, agent.act
     while steps < limit:
-        obs, reward, terminated, truncated, info = step(act(obs, weights))
+        action = act(obs, weights)
+        if actions is not None:
+            actions.append(action)
+        obs, reward, terminated, truncated, info = step(action)
         values = np.asarray(reward, dtype=np.float64).reshape(-1).tolist()
         for i, value in enumerate(values):
             discounted[i] += discount * value
@@ -271,7 +281,7 @@ def evaluate(
     ``hv_start``, ``hv_start_star``, ``cardinality``, ``sparsity``, ``expected_utility``, ``igd`` and
     ``returns_start``. Other envs: the start-state metrics from ``reset(seed=0)`` plus task metrics
     (``steps_per_weight``, ``returns_per_weight`` undiscounted, and ``coins_per_weight`` when the env
-    reports ``coins_collected``).
+    reports ``coins_collected``, ``zero_throttle_per_weight`` for Mountain Car).
     """
     env = as_env(env)
     base = env.unwrapped
@@ -324,7 +334,8 @@ def evaluate(
 
 def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma: float) -> dict[str, Any]:
     base = env.unwrapped
-    episodes = [_episode(agent, env, w, None, 0, gamma) for w in weights]
+    taken: list[list] = [[] for _ in weights]
+    episodes = [_episode(agent, env, w, None, 0, gamma, taken[i]) for i, w in enumerate(weights)]
     returns = np.array([e[0] for e in episodes])
     estimate = non_dominated(returns)
     result: dict[str, Any] = {
@@ -344,6 +355,10 @@ def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma:
         result["igd"] = igd(front, estimate)
         result["front_recall"] = front_recall(returns, front)
         result["front_precision"] = front_precision(returns, front)
+    if hasattr(base, "zero_throttle_action"):  # Mountain Car's second objective, as a count
+        result["zero_throttle_per_weight"] = [
+            sum(int(a) == base.zero_throttle_action for a in actions) for actions in taken
+        ]
     if all("coins_collected" in e[3] for e in episodes):
         result["coins_per_weight"] = [int(e[3]["coins_collected"]) for e in episodes]
     return result

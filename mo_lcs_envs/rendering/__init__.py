@@ -4,6 +4,6 @@ Nothing here imports pygame or Pillow at import time; they are loaded when a fra
 """
 
 from mo_lcs_envs.rendering.grid import GridRenderer
-from mo_lcs_envs.rendering.video import save_gif, save_png
+from mo_lcs_envs.rendering.video import mp4_available, save_gif, save_mp4, save_png
 
-__all__ = ["GridRenderer", "save_gif", "save_png"]
+__all__ = ["GridRenderer", "mp4_available", "save_gif", "save_mp4", "save_png"]

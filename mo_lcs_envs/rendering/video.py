@@ -44,6 +44,39 @@ def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
     )
 
 
+def mp4_available() -> bool:
+    """Whether an MP4 encoder is installed (imageio with its ffmpeg plugin: the ``video`` extra)."""
+    try:
+        import imageio.v2  # noqa: F401
+        import imageio_ffmpeg  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: int) -> Path:
+    """Writes ``frames`` as an H.264 MP4 (imageio + imageio-ffmpeg, the ``video`` extra), atomically."""
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps <= 0:
+        raise ValueError(f"fps must be a positive int, got {fps!r}")
+    arrays = _validate_frames(frames)
+    if not mp4_available():
+        raise ImportError('Writing MP4 files needs imageio-ffmpeg: pip install "mo-lcs-envs[video]"')
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # ffmpeg picks the container from the suffix, so the temporary file keeps ".mp4"
+    temporary = path.with_name(f".{path.stem}.{secrets.token_hex(6)}.tmp.mp4")
+    try:
+        # yuv420p (what players expect) needs even sides; every frame of this package has them
+        imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    return path
+
+
 def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:
     """Writes one ``uint8`` ``HxWx3`` frame as a PNG. Returns the path written."""
     (array,) = _validate_frames([frame])
