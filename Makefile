@@ -10,10 +10,13 @@ OUT    ?= runs/demo
 
 .PHONY: demo test test-slow lint typecheck docs bench clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,video,ray]"
+	# MOMAland's api_test checks the multi-agent envs; --no-deps because its dependencies replace
+	# pygame with pygame-ce and pull wandb, Box2D and more, none of which its api_test needs.
+	$(BIN)/python -m pip install --quiet --no-deps "momaland>=0.2"
 	touch $(STAMP)
 
 demo: $(STAMP)

@@ -134,9 +134,7 @@ class GridWorld(gym.Env):
             dtype=np.float32,
         )
 
-        self._fixed_start = (
-            None if fixed_start is None else self._checked_open_cell(fixed_start, "fixed_start")
-        )
+        self._fixed_start = None if fixed_start is None else self.check_open_cell(fixed_start, "fixed_start")
         self._start_cell = self._checked_start(start)  # None: uniform over the open cells
 
         self._build_tables()
@@ -217,7 +215,7 @@ class GridWorld(gym.Env):
                     "this env has no fixed start; pass start=(row, col), one of env.unwrapped.open_cells"
                 )
             start = self._fixed_start
-        cell = self._checked_open_cell(start, "start")
+        cell = self.check_open_cell(start, "start")
         limit = self.max_episode_steps
         distances = {f: d for f, d in self._distances()[cell].items() if d <= limit}
         return front_from_distances(distances, self._final_values, gamma)
@@ -246,7 +244,7 @@ class GridWorld(gym.Env):
         super().reset(seed=seed)
         start = None if options is None else options.get("start")
         if start is not None:
-            cell = self._checked_open_cell(start, 'options["start"]')
+            cell = self.check_open_cell(start, 'options["start"]')
         elif self._start_cell is None:
             cell = self._open_cells[int(self.np_random.integers(len(self._open_cells)))]
         else:
@@ -327,12 +325,13 @@ class GridWorld(gym.Env):
         for cell in self._cells:
             row = []
             for move in self._moves:
-                target = self._move(cell, move)
+                target = self.move(cell, move)
                 s = self._state_of[target]
                 row.append((s, self._obs[s], rewards[s], target in self._final_values, self._info[s]))
             self._outcomes.append(tuple(row))
 
-    def _move(self, cell: Position, move: Position) -> Position:
+    def move(self, cell: Position, move: Position) -> Position:
+        """The cell reached from ``cell`` by the offset ``move``: a wall or the edge leaves it in place."""
         r, c = cell[0] + move[0], cell[1] + move[1]
         if 0 <= r < self.n_rows and 0 <= c < self.n_cols and self._layout[r][c] in Cell.PASSABLE:
             return (r, c)
@@ -349,7 +348,7 @@ class GridWorld(gym.Env):
                 while queue:
                     cell = queue.popleft()
                     for move in self._moves:
-                        target = self._move(cell, move)
+                        target = self.move(cell, move)
                         if target in seen:
                             continue
                         seen[target] = seen[cell] + 1
@@ -382,7 +381,8 @@ class GridWorld(gym.Env):
             raise ValueError(f"{name} {(r, c)} is outside the {self.n_rows}x{self.n_cols} map")
         return (r, c)
 
-    def _checked_open_cell(self, cell: Any, name: str) -> Position:
+    def check_open_cell(self, cell: Any, name: str) -> Position:
+        """``cell`` as a ``(row, col)`` tuple if it is an open cell, else a ``ValueError`` naming ``name``."""
         r, c = self._checked_cell(cell, name)
         if self._layout[r][c] != Cell.OPEN:
             raise ValueError(
@@ -402,6 +402,6 @@ class GridWorld(gym.Env):
                     )
                 return self._fixed_start
             return None
-        cell = self._checked_open_cell(start, "start")
+        cell = self.check_open_cell(start, "start")
         self._fixed_start = cell
         return cell

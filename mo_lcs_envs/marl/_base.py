@@ -44,9 +44,9 @@ class GridTables:
         values = world.final_cells
         #: Treasure value of each state, ``None`` for open cells.
         self.value: list[float | None] = [values.get(cell) for cell in self.cells]
-        # The core's movement rule, the one place the grid's moves are defined (GridWorld._move).
+        # The core's movement rule, the one place the grid's moves are defined (GridWorld.move).
         self.next_state: list[list[int]] = [
-            [self.state_of[world._move(cell, move)] for move in COMPASS_MOVES] for cell in self.cells
+            [self.state_of[world.move(cell, move)] for move in COMPASS_MOVES] for cell in self.cells
         ]
         #: The core's observation of each state (int for "index", an int array otherwise).
         self.obs: list[Any] = [world.observation_of(cell) for cell in self.cells]
@@ -233,7 +233,7 @@ class GridParallelEnv(ParallelEnv):
                 f'options["start"] names unknown agents {unknown}; the agents are {self.possible_agents}'
             )
         return {
-            agent: self.world._checked_open_cell(cell, f'options["start"][{agent!r}]')
+            agent: self.world.check_open_cell(cell, f'options["start"][{agent!r}]')
             for agent, cell in start.items()
         }
 
