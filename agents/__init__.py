@@ -1,8 +1,13 @@
-"""Baseline agents for mo-lcs-envs (MOXCS, ParetoXCS, Pareto Q-learning, XCS, Q-learning).
+"""Baseline agents for mo-lcs-envs: the classifier systems XCS and MOXCS (thesis chapters 2.6.4 and 4).
 
 The agents see only the Gymnasium API (spaces, ``reset``, ``step``) and the reward dimension; this
-package never imports :mod:`mo_lcs_envs`. The agents themselves arrive with their own issues; this
-package exists now so that the distribution layout is final from the first release.
+package never imports :mod:`mo_lcs_envs`. Hot loops run compiled with numba when it is installed
+(``pip install mo-lcs-envs[fast]``), else on a pure-numpy path (``MO_LCS_NO_NUMBA=1`` forces it).
 """
 
-__all__: list[str] = []
+from agents.config import MOXCSConfig, XCSConfig
+from agents.lcs.agent import History
+from agents.moxcs import MOXCS
+from agents.xcs import XCS
+
+__all__ = ["MOXCS", "XCS", "History", "MOXCSConfig", "XCSConfig"]

@@ -1,0 +1,257 @@
+"""Frozen configurations of the classifier-system agents, with the thesis' parameter presets.
+
+Every field's docstring names its symbol in Butz & Wilson's algorithmic description of XCS (2001) and in
+the thesis (the symbols coincide). Defaults are this package's; the ``thesis_*`` classmethods reproduce
+the settings of one thesis experiment each and cite its section. ``dataclasses.replace(config, ...)``
+derives a variant.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+SELECTIONS = ("roulette", "tournament")
+
+
+def _check(config: Any) -> None:
+    """Shared validation: raise ``ValueError`` naming the first field out of range."""
+    c = config
+    rules: list[tuple[str, bool]] = [
+        ("n", isinstance(c.n, int) and c.n >= 1),
+        ("beta", 0.0 < c.beta <= 1.0),
+        ("alpha", 0.0 < c.alpha <= 1.0),
+        ("epsilon_0", c.epsilon_0 > 0.0),
+        ("nu", c.nu > 0.0),
+        ("gamma", 0.0 <= c.gamma <= 1.0),
+        ("theta_ga", c.theta_ga >= 0),
+        ("chi", 0.0 <= c.chi <= 1.0),
+        ("mu", 0.0 <= c.mu <= 1.0),
+        ("theta_del", c.theta_del >= 0),
+        ("delta", 0.0 <= c.delta <= 1.0),
+        ("theta_sub", c.theta_sub >= 0),
+        ("p_hash", 0.0 <= c.p_hash <= 1.0),
+        ("epsilon_i", c.epsilon_i >= 0.0),
+        ("f_i", c.f_i > 0.0),
+        ("p_explore", 0.0 <= c.p_explore <= 1.0),
+        ("theta_mna", c.theta_mna is None or (isinstance(c.theta_mna, int) and c.theta_mna >= 1)),
+        ("selection", c.selection in SELECTIONS),
+        ("tau", 0.0 < c.tau <= 1.0),
+        ("s_0", isinstance(c.s_0, int) and c.s_0 >= 0),
+    ]
+    for name, ok in rules:
+        if not ok:
+            raise ValueError(f"{type(c).__name__}.{name} is out of range: {getattr(c, name)!r}")
+
+
+@dataclass(frozen=True)
+class XCSConfig:
+    """Parameters of :class:`agents.XCS` (Butz & Wilson 2001; thesis §2.6.4)."""
+
+    n: int = 2000
+    """`N`: the bound on the population's sum of numerosities (micro-classifiers)."""
+    beta: float = 0.2
+    """`beta`: learning rate of prediction, prediction error, action-set size and fitness."""
+    alpha: float = 0.1
+    """`alpha`: accuracy fall-off, `kappa = alpha (eps / eps_0) ** -nu` above `eps_0`."""
+    epsilon_0: float = 0.5
+    """`epsilon_0`: error below which a classifier is accurate, in payoff units (about 1 % of the
+    largest payoff, here 49.5 for the mazes scalarised with weights (0.5, 0.5))."""
+    nu: float = 5.0
+    """`nu`: exponent of the accuracy function."""
+    gamma: float = 0.71
+    """`gamma`: discount of the multi-step payoff `P = r + gamma max PA` (thesis eq 2.21)."""
+    theta_ga: int = 25
+    """`theta_GA`: the GA runs in an action set whose mean time since its last GA exceeds this."""
+    chi: float = 0.8
+    """`chi`: probability of two-point crossover in the GA."""
+    mu: float = 0.04
+    """`mu`: probability of mutating each condition gene, and the action, of a child."""
+    theta_del: int = 20
+    """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
+    delta: float = 0.1
+    """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
+    theta_sub: int = 20
+    """`theta_sub`: experience a classifier needs before it may subsume others."""
+    p_hash: float = 0.33
+    """`P_#`: probability of a don't-care '#' per bit when covering."""
+    p_i: float = 0.0
+    """`p_I`: initial prediction of a covering classifier."""
+    epsilon_i: float = 0.0
+    """`epsilon_I`: initial prediction error of a covering classifier."""
+    f_i: float = 0.01
+    """`F_I`: initial fitness of a covering classifier."""
+    p_explore: float = 1.0
+    """`p_explr`: probability of a random action at each step of an explore problem (else greedy)."""
+    theta_mna: int | None = None
+    """`theta_mna`: minimum number of actions in a match set before covering; None = every action."""
+    do_ga_subsumption: bool = True
+    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent."""
+    do_action_set_subsumption: bool = False
+    """`doActionSetSubsumption`: the most general accurate classifier of an action set absorbs the more
+    specific ones (off by default: it overgeneralises in multi-step problems)."""
+    selection: str = "tournament"
+    """Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"` (Butz et al. 2003)."""
+    tau: float = 0.4
+    """`tau`: tournament size as a fraction of the action set's micro-classifiers."""
+    s_0: int = 1
+    """`s_0`: for interval conditions (thesis §4.2.2), the largest spread of a covering interval around
+    the input and the largest step of a mutated bound."""
+    explore_exploit: bool = True
+    """Alternate each explore problem with an exploit (test) problem, recorded in the history."""
+
+    def __post_init__(self) -> None:
+        _check(self)
+
+    def replace(self, **changes: Any) -> XCSConfig:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def literature_maze(cls) -> XCSConfig:
+        """Butz & Wilson's multi-step maze settings (Maze4/5/6 with gamma 0.71), N = 2000."""
+        return cls(n=2000, beta=0.2, gamma=0.71, theta_ga=25, chi=0.8, mu=0.01, p_hash=0.33,
+                   selection="roulette", do_action_set_subsumption=False, p_explore=1.0)  # fmt: skip
+
+    @classmethod
+    def thesis_coinrun(cls) -> XCSConfig:
+        """Thesis §5.4.1 (single-objective CoinRun Env1): theta_GA = 2000, gamma = 0.9, P_# = 0.18,
+        mu = 0.04, p_I = 20, eps_I = 0.001, F_I = 10, p_explr = 0.5, alpha 0.1, nu 5, beta 0.2, theta_del
+        200, delta 0.1, theta_sub 20, chi 0.8, N = 8,000,000 (the arrays grow only as classifiers arrive)."""
+        return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
+                   epsilon_i=0.001, f_i=10.0, p_explore=0.5, alpha=0.1, nu=5.0, beta=0.2,
+                   theta_del=200, delta=0.1, theta_sub=20, chi=0.8, selection="roulette")  # fmt: skip
+
+    @classmethod
+    def thesis_mountain_car(cls) -> XCSConfig:
+        """Thesis §6.4 (single-objective Mountain Car, 10-bit conditions): P_# = 0.00001, theta_mna = 3,
+        theta_GA = 8,000,000, gamma = 0.99, N = 4,000,000, eps_I = p_I = F_I = 0.01, mu = 0.04,
+        theta_del = 25, theta_sub = 20."""
+        return cls(n=4_000_000, p_hash=0.00001, theta_mna=3, theta_ga=8_000_000, gamma=0.99,
+                   epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04, theta_del=25, theta_sub=20,
+                   selection="roulette", p_explore=0.5)  # fmt: skip
+
+    @classmethod
+    def thesis_dstc(cls) -> XCSConfig:
+        """Thesis §4.5.3 (XCS on the Deep Sea Treasure Corridor, compared with MOXCS): the §4.3 settings
+        chi = 0.8, mu = 0.001, theta_del = 200, theta_sub = 20, no GA subsumption, theta_GA = 500,
+        N = 6000."""
+        return cls(n=6000, chi=0.8, mu=0.001, theta_del=200, theta_sub=20, do_ga_subsumption=False,
+                   theta_ga=500, gamma=0.9, selection="roulette")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class MOXCSConfig:
+    """Parameters of :class:`agents.MOXCS` (thesis chapter 4, §4.2.1-4.2.2)."""
+
+    n: int = 20000
+    """`N`: the bound on the population's sum of numerosities, over all weights (the default gives each
+    of the 11 weights about the room XCS needs alone on Maze4; the thesis' 6000 is `thesis_maze()`)."""
+    n_weights: int = 11
+    """`N` of MOEA/D in §4.2.1: the number of evenly spread weight vectors `lambda^i`."""
+    n_neighbours: int = 3
+    """`T` of §4.2.1: each weight's neighbourhood, its `T` nearest weights (Euclidean, itself included)."""
+    beta: float = 0.2
+    """`beta`: learning rate of prediction, error, action-set size and fitness vectors."""
+    alpha: float = 0.1
+    """`alpha`: accuracy fall-off, `kappa = alpha (eps / eps_0) ** -nu` above `eps_0`."""
+    epsilon_0: float = 0.01
+    """`epsilon_0`: accuracy threshold on the normalised error (each objective's error divided by the
+    range of its payoffs, §4.2.1: "the error ... needs to be normalized between 0 and 1")."""
+    nu: float = 5.0
+    """`nu`: exponent of the accuracy function."""
+    gamma: float = 0.9
+    """`gamma`: discount of the vector payoff `P = r + gamma PA(a*)` (§4.2.1, eq 4.2)."""
+    theta_ga: int = 25
+    """`theta_GA`: the GA of a weight runs when its action set's mean time since the last GA exceeds
+    this."""
+    chi: float = 0.8
+    """`chi`: probability of crossover in the GA."""
+    mu: float = 0.04
+    """`mu`: probability of mutating each condition gene, and the action, of a child."""
+    theta_del: int = 20
+    """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
+    delta: float = 0.1
+    """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
+    theta_sub: int = 20
+    """`theta_sub`: experience a classifier needs before it may subsume others."""
+    p_hash: float = 0.33
+    """`P_#`: probability of a don't-care '#' per bit when covering."""
+    p_i: float = 0.0
+    """`p_I`: initial prediction (every objective) of a covering classifier."""
+    epsilon_i: float = 0.0
+    """`epsilon_I`: initial prediction error (every objective) of a covering classifier."""
+    f_i: float = 0.01
+    """`F_I`: initial fitness (every objective) of a covering classifier."""
+    p_explore: float = 1.0
+    """`p_explr`: probability of a random action at each step of an explore problem."""
+    theta_mna: int | None = None
+    """`theta_mna`: minimum number of actions in a weight's match set before covering; None = all."""
+    do_ga_subsumption: bool = True
+    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent of its
+    weight."""
+    do_action_set_subsumption: bool = False
+    """`doActionSetSubsumption`: action-set subsumption within each weight's action set."""
+    selection: str = "tournament"
+    """Parent selection of the GA: `"roulette"` or `"tournament"`, on the mean of the fitness vector."""
+    tau: float = 0.4
+    """`tau`: tournament size as a fraction of the niche's micro-classifiers."""
+    s_0: int = 1
+    """`s_0` of §4.2.2: the largest covering spread of an interval and the largest mutation step."""
+    normalise: bool = True
+    """§4.2.1: normalise each objective's prediction array to [0, 1] before the weighted sum (eq 4.1)."""
+    neighbour_update: bool = False
+    """§4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a neighbour the
+    child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""
+    explore_exploit: bool = True
+    """Alternate each explore problem with an exploit (test) problem for one weight (cycling)."""
+
+    def __post_init__(self) -> None:
+        _check(self)
+        if not (isinstance(self.n_weights, int) and self.n_weights >= 1):
+            raise ValueError(f"MOXCSConfig.n_weights is out of range: {self.n_weights!r}")
+        if not (isinstance(self.n_neighbours, int) and 1 <= self.n_neighbours <= self.n_weights):
+            raise ValueError(f"MOXCSConfig.n_neighbours must be in [1, n_weights], got {self.n_neighbours!r}")
+
+    def replace(self, **changes: Any) -> MOXCSConfig:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def thesis_maze(cls) -> MOXCSConfig:
+        """Thesis §4.3 (bi-objective Maze4/5/6): N = 6000, chi = 0.8, mu = 0.001, eps_0 = 0.05,
+        theta_del = 200, theta_sub = 20, GA subsumption off, theta_GA = 500, 11 weights; the other values
+        as recommended by Butz & Wilson (gamma 0.9 as in §4.2.1, roulette selection), and the
+        Tchebycheff neighbour update of §4.2.1 on."""
+        return cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
+                   do_ga_subsumption=False, theta_ga=500, n_weights=11, gamma=0.9,
+                   selection="roulette", neighbour_update=True)  # fmt: skip
+
+    @classmethod
+    def thesis_dst(cls) -> MOXCSConfig:
+        """Thesis §4.5.2 (Deep Sea Treasure with integer inputs, min-max intervals): the §4.3 settings."""
+        return cls.thesis_maze()
+
+    @classmethod
+    def thesis_dstc(cls) -> MOXCSConfig:
+        """Thesis §4.5.1 (Deep Sea Treasure Corridor, binary inputs): the §4.3 settings."""
+        return cls.thesis_maze()
+
+    @classmethod
+    def thesis_coinrun(cls) -> MOXCSConfig:
+        """Thesis §5.6-5.7 (multi-objective CoinRun): the §5.4.1 values (theta_GA = 2000, gamma = 0.9,
+        P_# = 0.18, mu = 0.04, p_I = 20, eps_I = 0.001, F_I = 10, p_explr = 0.5, theta_del = 200,
+        N = 8,000,000)."""
+        return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
+                   epsilon_i=0.001, f_i=10.0, p_explore=0.5, theta_del=200, delta=0.1,
+                   theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True)  # fmt: skip
+
+    @classmethod
+    def thesis_mountain_car(cls) -> MOXCSConfig:
+        """Thesis §6.4/§6.6 (multi-objective Mountain Car, weights [1, 0], [0.5, 0.5], [0, 1]): the
+        §6.4 values with N = 80,000,000 and eps_I = p_I = F_I = 0.01 per objective."""
+        return cls(n=80_000_000, n_weights=3, n_neighbours=2, p_hash=0.00001, theta_mna=3,
+                   theta_ga=8_000_000, gamma=0.99, epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04,
+                   theta_del=25, theta_sub=20, selection="roulette", p_explore=0.5,
+                   neighbour_update=True)  # fmt: skip

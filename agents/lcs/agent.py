@@ -1,0 +1,382 @@
+"""The interface every LCS agent shares (AGENTS-SPEC §1): learn, act, rules, explain, save, load.
+
+``agents.XCS`` and ``agents.MOXCS`` subclass :class:`LCSAgent`, supplying their config class, their
+weight vectors and how ``act`` reads the prediction array. Everything else is here and in the core.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+
+from agents.lcs.conditions import representation_for
+from agents.lcs.core import ClassifierSystem
+from agents.lcs.population import FIELDS
+from agents.lcs.tables import Explanation, RuleTable
+
+FORMAT = "mo-lcs-agents"
+VERSION = 1
+
+
+@dataclass
+class History:
+    """The learning curve of ``learn``: one entry per explore problem.
+
+    ``steps[i]`` and ``returns[i]`` are the environment steps and the discounted return vector of explore
+    problem ``i``; with ``explore_exploit`` the exploit (test) problem run after it gives
+    ``exploit_steps[i]``, ``exploit_returns[i]`` and ``exploit_weight[i]`` (the weight index it used).
+    ``population[i]`` is the number of macro-classifiers after problem ``i``.
+    """
+
+    steps: list[int] = field(default_factory=list)
+    returns: list[np.ndarray] = field(default_factory=list)
+    exploit_steps: list[int] = field(default_factory=list)
+    exploit_returns: list[np.ndarray] = field(default_factory=list)
+    exploit_weight: list[int] = field(default_factory=list)
+    population: list[int] = field(default_factory=list)
+
+    @property
+    def total_steps(self) -> int:
+        """Environment steps taken by explore and exploit problems together."""
+        return int(sum(self.steps) + sum(self.exploit_steps))
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+
+def action_names_of(space: spaces.Discrete, names: Any = None) -> tuple[str, ...]:
+    if names is None:
+        return tuple(str(int(space.start) + a) for a in range(int(space.n)))
+    names = tuple(str(n) for n in names)
+    if len(names) != int(space.n):
+        raise ValueError(f"action_names needs {int(space.n)} names, got {len(names)}")
+    return names
+
+
+class LCSAgent:
+    """Shared machinery of the LCS agents; not used directly."""
+
+    config_class: ClassVar[type]
+    kind: ClassVar[str]
+
+    def __init__(
+        self,
+        observation_space: Any,
+        action_space: Any,
+        *,
+        reward_dim: int,
+        config: Any,
+        seed: int | None,
+        action_names: Any = None,
+    ) -> None:
+        if config is None:
+            config = self.config_class()
+        if not isinstance(config, self.config_class):
+            raise TypeError(f"config must be a {self.config_class.__name__}, got {type(config).__name__}")
+        if not isinstance(action_space, spaces.Discrete):
+            raise TypeError(
+                f"{type(self).__name__} needs a Discrete action space, not {type(action_space).__name__} "
+                f"{action_space!r}"
+            )
+        self.observation_space = observation_space
+        self.action_space = action_space
+        self.config = config
+        self.reward_dim = int(reward_dim)
+        self.seed = seed
+        self.action_names = action_names_of(action_space, action_names)
+        self._names_given = action_names is not None
+        self.rng = np.random.default_rng(seed)
+        self.core = ClassifierSystem(
+            representation_for(observation_space),
+            int(action_space.n),
+            *self._weights(),
+            config,
+            self.rng,
+            **self._normalisation(),
+        )
+
+    # hooks for the subclasses
+    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def _normalisation(self) -> dict[str, bool]:
+        raise NotImplementedError
+
+    @property
+    def weights(self) -> np.ndarray:
+        """The weight vectors the classifiers serve, one row each (``[[1.0]]`` for XCS)."""
+        return self.core.weights.copy()
+
+    # ------------------------------------------------------------------------------ learning
+    def learn(self, env: Any, n_problems: int, callback: Any = None, progress: bool = False) -> History:
+        """Run ``n_problems`` explore problems (episodes) in ``env``, each followed by an exploit problem
+        when ``config.explore_exploit``; return the :class:`History`.
+
+        The env is reset with a seed drawn from the agent's generator at the first problem, so the seed
+        of the agent fixes the whole run. ``callback(agent, problem, history)`` is called after every
+        problem; returning ``False`` stops learning. ``progress`` prints a progress bar to stderr.
+        """
+        self._check_env(env)
+        history = History()
+        seed: int | None = int(self.rng.integers(2**31 - 1))
+        n_weights = self.core.n_weights
+        for problem in range(int(n_problems)):
+            weight = int(self.rng.integers(n_weights))
+            steps, ret = self.core.run_problem(env, explore=True, weight=weight, seed=seed)
+            seed = None
+            history.steps.append(steps)
+            history.returns.append(ret)
+            if self.config.explore_exploit:
+                test_weight = problem % n_weights
+                steps, ret = self.core.run_problem(env, explore=False, weight=test_weight)
+                history.exploit_steps.append(steps)
+                history.exploit_returns.append(ret)
+                history.exploit_weight.append(test_weight)
+            history.population.append(self.core.pop.macro_size())
+            if progress:
+                _progress(problem + 1, int(n_problems), history)
+            if callback is not None and callback(self, problem, history) is False:
+                break
+        if progress:
+            sys.stderr.write("\n")
+        return history
+
+    def _check_env(self, env: Any) -> None:
+        if env.observation_space != self.observation_space or env.action_space != self.action_space:
+            raise ValueError(
+                f"the env's spaces ({env.observation_space}, {env.action_space}) differ from the agent's "
+                f"({self.observation_space}, {self.action_space})"
+            )
+        if not self._names_given:
+            try:
+                names = env.get_wrapper_attr("action_names")
+                self.action_names = action_names_of(self.action_space, names)
+            except (AttributeError, ValueError, TypeError):
+                pass
+
+    # ------------------------------------------------------------------------------ acting
+    def _prediction(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+        _raw, x = self.core.encode(obs)
+        idx = self.core.match(x)
+        return idx, self.core.prediction_array(idx)
+
+    def prediction_array(self, obs: Any) -> np.ndarray:
+        """``PA[w, a, o]`` in ``obs``: the fitness-weighted prediction of objective ``o`` for action ``a``
+        among the classifiers of weight ``w`` (NaN where no classifier advocates ``a``)."""
+        return self._prediction(obs)[1]
+
+    # ------------------------------------------------------------------------------ explaining
+    def rules(self, sort: str = "numerosity") -> RuleTable:
+        """The population as a :class:`RuleTable`, sorted by ``numerosity`` (then fitness), ``fitness``,
+        ``experience`` or ``id``."""
+        return self._table(self.core.pop.active(), sort)
+
+    def _table(self, slots: np.ndarray, sort: str) -> RuleTable:
+        pop, core = self.core.pop, self.core
+        scalar = self.kind == "xcs"
+        fit = pop.fit[slots].mean(axis=1)
+        keys = {
+            "numerosity": (-fit, -pop.num[slots]),
+            "fitness": (-pop.num[slots], -fit),
+            "experience": (-fit, -pop.exp[slots]),
+            "id": (slots,),
+        }
+        if sort not in keys:
+            raise ValueError(f"sort must be one of {sorted(keys)}, got {sort!r}")
+        order = slots[np.lexsort(keys[sort])]
+        columns = ["id", "condition", "action"] + ([] if scalar else ["weight"])
+        columns += ["prediction", "error", "fitness", "numerosity", "experience"]
+        rows = []
+        for s in order:
+            row: dict[str, Any] = {
+                "id": int(s),
+                "condition": core.rep.text(pop.cond_a[s], pop.cond_b[s]),
+                "action": self.action_names[int(pop.action[s])],
+            }
+            if not scalar:
+                row["weight"] = core.weights[int(pop.weight[s])].copy()
+            for name, values in (("prediction", pop.p), ("error", pop.eps), ("fitness", pop.fit)):
+                row[name] = float(values[s, 0]) if scalar else values[s].copy()
+            row["numerosity"] = int(pop.num[s])
+            row["experience"] = int(pop.exp[s])
+            rows.append(row)
+        return RuleTable(tuple(columns), tuple(rows))
+
+    def explain(self, obs: Any, weights: Any = None) -> Explanation:
+        """The rules matching ``obs``, the prediction array they form and the action chosen from it."""
+        idx, pa = self._prediction(obs)
+        scores = self.core.scalarise(pa)
+        action, note = self._explained_action(obs, pa, weights)
+        raw, _ = self.core.encode(obs)
+        text = "".join(str(int(v)) for v in raw) if self.core.rep.kind == "ternary" else str(raw.tolist())
+        return Explanation(
+            observation=text,
+            rules=self._table(idx, "numerosity"),
+            action_names=self.action_names,
+            weights=self.core.weights.copy(),
+            prediction_array=pa if self.kind != "xcs" else pa[:, :, 0],
+            scores=scores,
+            action=action,
+            note=note,
+        )
+
+    def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------------------ persistence
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the agent to one ``.npz`` file (atomically: a temporary file, then ``os.replace``).
+
+        The file holds the config, the spaces, the population, the time, the payoff ranges and the state
+        of the random generator, so ``load`` gives an agent that acts and goes on learning exactly as
+        this one would.
+        """
+        core = self.core
+        meta = {
+            "format": FORMAT,
+            "version": VERSION,
+            "agent": type(self).__name__,
+            "config": dataclasses.asdict(self.config),
+            "observation_space": _space_spec(self.observation_space),
+            "action_space": _space_spec(self.action_space),
+            "reward_dim": self.reward_dim,
+            "seed": self.seed,
+            "action_names": list(self.action_names),
+            "names_given": self._names_given,
+            "t": core.t,
+            "next_uid": core.pop.next_uid,
+            "rng": self.rng.bit_generator.state,
+        }
+        arrays = {f"pop_{name}": value for name, value in core.pop.arrays().items()}
+        arrays.update(
+            lo=core.lo, hi=core.hi, z_star=core.z_star, weights=core.weights, neighbours=core.neighbours
+        )
+        target = Path(path)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                np.savez(f, meta=np.array(json.dumps(meta)), **arrays)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, target)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Any:
+        """Read an agent written by ``save``; a truncated, foreign or other-agent file is a ``ValueError``."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                meta = json.loads(str(data["meta"][()]))
+                arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}
+        except FileNotFoundError:
+            raise
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+            raise ValueError(
+                f"{path} is not a readable saved agent (truncated or foreign file): {exc}"
+            ) from exc
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            raise ValueError(f"{path} is not a file written by an mo-lcs-envs agent's save()")
+        if meta.get("version") != VERSION:
+            raise ValueError(f"{path} has format version {meta.get('version')!r}; this code reads {VERSION}")
+        if meta.get("agent") != cls.__name__:
+            raise ValueError(f"{path} holds a {meta.get('agent')} agent, not a {cls.__name__}")
+        try:
+            agent = cls._rebuild(meta)
+            core = agent.core
+            core.pop.restore({name: arrays[f"pop_{name}"] for name in FIELDS}, meta["next_uid"])
+            core.t = int(meta["t"])
+            core.lo, core.hi, core.z_star = arrays["lo"], arrays["hi"], arrays["z_star"]
+            core.weights, core.neighbours = arrays["weights"], arrays["neighbours"]
+            agent.rng.bit_generator.state = meta["rng"]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
+        return agent
+
+    @classmethod
+    def _rebuild(cls, meta: dict[str, Any]) -> Any:
+        config = cls.config_class(**meta["config"])
+        kwargs: dict[str, Any] = {}
+        if cls.kind != "xcs":
+            kwargs["reward_dim"] = meta["reward_dim"]
+        agent = cls(
+            _space_from_spec(meta["observation_space"]),
+            _space_from_spec(meta["action_space"]),
+            config=config,
+            seed=meta["seed"],
+            action_names=meta["action_names"] if meta["names_given"] else None,
+            **kwargs,
+        )
+        agent.action_names = tuple(meta["action_names"])
+        return agent
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(observation_space={self.observation_space}, "
+            f"action_space={self.action_space}, classifiers={self.core.pop.macro_size()}, "
+            f"micro={self.core.pop.micro_size()}, backend={_backend_name()})"
+        )
+
+
+def _backend_name() -> str:
+    from agents.lcs import backend
+
+    return backend.name()
+
+
+def _space_spec(space: Any) -> dict[str, Any]:
+    if isinstance(space, spaces.MultiBinary):
+        return {"type": "MultiBinary", "n": np.asarray(space.n).tolist()}
+    if isinstance(space, spaces.Discrete):
+        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
+    if isinstance(space, spaces.MultiDiscrete):
+        return {
+            "type": "MultiDiscrete",
+            "nvec": space.nvec.tolist(),
+            "start": np.asarray(getattr(space, "start", np.zeros_like(space.nvec))).tolist(),
+            "dtype": str(space.dtype),
+        }
+    if isinstance(space, spaces.Box):
+        return {
+            "type": "Box",
+            "low": space.low.tolist(),
+            "high": space.high.tolist(),
+            "shape": list(space.shape),
+            "dtype": str(space.dtype),
+        }
+    raise TypeError(f"cannot save the space {space!r}")
+
+
+def _space_from_spec(spec: dict[str, Any]) -> Any:
+    kind = spec["type"]
+    if kind == "MultiBinary":
+        return spaces.MultiBinary(spec["n"])
+    if kind == "Discrete":
+        return spaces.Discrete(spec["n"], start=spec["start"])
+    if kind == "MultiDiscrete":
+        return spaces.MultiDiscrete(spec["nvec"], dtype=spec["dtype"], start=spec["start"])
+    if kind == "Box":
+        return spaces.Box(
+            np.array(spec["low"]), np.array(spec["high"]), shape=tuple(spec["shape"]), dtype=spec["dtype"]
+        )
+    raise ValueError(f"unknown space type {kind!r}")
+
+
+def _progress(done: int, total: int, history: History) -> None:
+    width = 30
+    filled = int(width * done / max(total, 1))
+    last = history.exploit_steps[-1] if history.exploit_steps else history.steps[-1]
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {last} steps")
+    sys.stderr.flush()

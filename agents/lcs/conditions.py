@@ -1,0 +1,242 @@
+"""Classifier conditions: ternary bit-planes for binary observations, min-max intervals for integers.
+
+A representation turns the observation space into a condition encoding and owns the operators that
+depend on it: covering, matching, the genes the GA works on (crossover, niche mutation), the
+more-general test of subsumption, and the readable form of ``rules()``.
+
+- :class:`Ternary` (``MultiBinary``, binary ``Box``): ``{0, 1, #}`` per bit, stored as two bit-planes
+  packed in ``uint64`` words, ``care`` (1 = the bit is specified) and ``value`` (the specified bit); a
+  classifier matches ``x`` when ``(x ^ value) & care == 0`` in every word.
+- :class:`Interval` (``MultiDiscrete``, integer ``Box``, ``Discrete`` as one integer): ``[l_i, u_i]``
+  per attribute (thesis §4.2.2, the min-max representation of Stone & Bull); matches when
+  ``l <= x <= u``. Covering draws ``l = x - R[0, s_0]``, ``u = x + R[0, s_0]``; mutation moves a bound by a
+  random step of at most ``s_0`` and keeps the niche's observation inside; crossover exchanges bounds;
+  a condition is more general when it contains the other.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from agents.lcs import kernels
+
+HASH = 2  # the gene of a don't-care bit '#'
+_BIT = np.left_shift(np.uint64(1), np.arange(64, dtype=np.uint64))
+
+
+def _describe(space: Any) -> str:
+    return f"{type(space).__name__} {space!r}"
+
+
+class Ternary:
+    """``{0, 1, #}`` conditions over ``n_bits`` binary attributes, packed in ``n_words`` uint64 words."""
+
+    kind = "ternary"
+
+    def __init__(self, n_bits: int, shape: tuple[int, ...]) -> None:
+        if n_bits < 1:
+            raise TypeError("a binary observation space needs at least one bit")
+        self.n_bits = int(n_bits)
+        self.shape = tuple(shape)
+        self.n_words = (self.n_bits + 63) // 64
+        self.width = self.n_words  # columns of each condition plane
+        self.dtype = np.uint64
+        self.n_genes = self.n_bits
+
+    # -------------------------------------------------------------------------------- observations
+    def raw(self, obs: Any) -> np.ndarray:
+        """The observation as a flat int64 array of bits (raises ``ValueError`` on a non-binary one)."""
+        bits = np.asarray(obs).reshape(-1).astype(np.int64)
+        if bits.size != self.n_bits or np.any((bits != 0) & (bits != 1)):
+            raise ValueError(f"expected {self.n_bits} bits (0 or 1), got {obs!r}")
+        return bits
+
+    def pack(self, bits: np.ndarray) -> np.ndarray:
+        """Pack 0/1 bits into uint64 words (bit ``i`` is bit ``i % 64`` of word ``i // 64``)."""
+        padded = np.zeros(self.n_words * 64, dtype=np.uint64)
+        padded[: self.n_bits] = bits.astype(np.uint64)
+        return np.bitwise_or.reduce(padded.reshape(self.n_words, 64) * _BIT, axis=1)
+
+    def unpack(self, words: np.ndarray) -> np.ndarray:
+        """The inverse of :meth:`pack`: 0/1 int64 bits."""
+        bits = (words[:, None] & _BIT) != 0
+        return bits.reshape(-1)[: self.n_bits].astype(np.int64)
+
+    def encode(self, raw: np.ndarray) -> np.ndarray:
+        """What :meth:`match` compares against: the packed bits."""
+        return self.pack(raw)
+
+    # -------------------------------------------------------------------------------- operators
+    def match(self, a: np.ndarray, b: np.ndarray, num: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return kernels.match_ternary(a, b, num, x)
+
+    def cover(self, rng: np.random.Generator, raw: np.ndarray, p_hash: float, s_0: int):
+        """Butz & Wilson's covering: each bit becomes '#' with probability ``p_hash``, else the input bit."""
+        genes = np.where(rng.random(self.n_bits) < p_hash, HASH, raw)
+        return self.from_genes(genes)
+
+    def genes(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The condition as one gene per bit: 0, 1 or ``HASH``."""
+        care = self.unpack(a)
+        return np.where(care == 1, self.unpack(b), HASH)
+
+    def from_genes(self, genes: np.ndarray):
+        care = (genes != HASH).astype(np.int64)
+        return self.pack(care), self.pack(np.where(care == 1, genes, 0))
+
+    def repair(self, genes: np.ndarray) -> np.ndarray:
+        return genes
+
+    def mutate(self, rng: np.random.Generator, genes: np.ndarray, raw: np.ndarray, mu: float, s_0: int):
+        """Niche mutation: with probability ``mu`` a bit flips between '#' and the niche's input bit."""
+        flip = rng.random(self.n_bits) < mu
+        return np.where(flip, np.where(genes == HASH, raw, HASH), genes)
+
+    def is_more_general(self, a_gen, b_gen, a_spec, b_spec) -> bool:
+        """Every bit ``gen`` specifies is specified alike in ``spec``, and ``gen`` has more '#'."""
+        if np.any(a_gen & ~a_spec) or np.any((b_gen ^ b_spec) & a_gen):
+            return False
+        return int(np.bitwise_count(a_gen).sum()) < int(np.bitwise_count(a_spec).sum())
+
+    def generality(self, a: np.ndarray, b: np.ndarray) -> float:
+        """The number of '#' (for the most general classifier of action-set subsumption)."""
+        return float(self.n_bits - int(np.bitwise_count(a).sum()))
+
+    def generality_all(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`generality` of every row of the planes."""
+        return self.n_bits - np.bitwise_count(a).sum(axis=1).astype(np.float64)
+
+    def text(self, a: np.ndarray, b: np.ndarray) -> str:
+        """The condition as ``01#1...``, one char per bit in observation order."""
+        return "".join("#" if g == HASH else str(int(g)) for g in self.genes(a, b))
+
+    def spec(self) -> dict[str, Any]:
+        return {"kind": self.kind, "n_bits": self.n_bits, "shape": list(self.shape)}
+
+
+class Interval:
+    """``[l_i, u_i]`` conditions over integer attributes bounded by ``low`` and ``high`` (inclusive)."""
+
+    kind = "interval"
+
+    def __init__(self, low: np.ndarray, high: np.ndarray, shape: tuple[int, ...], scalar: bool) -> None:
+        self.low = np.asarray(low, dtype=np.int64).reshape(-1)
+        self.high = np.asarray(high, dtype=np.int64).reshape(-1)
+        self.shape = tuple(shape)
+        self.scalar = bool(scalar)  # a Discrete space: the observation is one Python int
+        self.n_attributes = self.low.size
+        self.width = self.n_attributes
+        self.dtype = np.int64
+        self.n_genes = 2 * self.n_attributes  # l_0, u_0, l_1, u_1, ...
+
+    def raw(self, obs: Any) -> np.ndarray:
+        x = np.asarray(obs).reshape(-1)
+        if x.size != self.n_attributes or not np.all(x == np.round(x)):
+            raise ValueError(f"expected {self.n_attributes} integers, got {obs!r}")
+        return x.astype(np.int64)
+
+    def encode(self, raw: np.ndarray) -> np.ndarray:
+        return raw
+
+    def match(self, a: np.ndarray, b: np.ndarray, num: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return kernels.match_interval(a, b, num, x)
+
+    def cover(self, rng: np.random.Generator, raw: np.ndarray, p_hash: float, s_0: int):
+        """Thesis §4.2.2 (1): ``l_i = x_i - R[0, s_0]``, ``u_i = x_i + R[0, s_0]``, clipped to the space."""
+        spread = rng.integers(0, s_0 + 1, size=(2, self.n_attributes))
+        lo = np.maximum(raw - spread[0], self.low)
+        hi = np.minimum(raw + spread[1], self.high)
+        return lo, hi
+
+    def genes(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.stack([a, b], axis=1).reshape(-1)
+
+    def from_genes(self, genes: np.ndarray):
+        pairs = genes.reshape(-1, 2)
+        return pairs[:, 0].copy(), pairs[:, 1].copy()
+
+    def repair(self, genes: np.ndarray) -> np.ndarray:
+        """After crossover of bounds a lower bound may exceed its upper one: swap them back."""
+        pairs = genes.reshape(-1, 2)
+        return np.sort(pairs, axis=1).reshape(-1)
+
+    def mutate(self, rng: np.random.Generator, genes: np.ndarray, raw: np.ndarray, mu: float, s_0: int):
+        """Thesis §4.2.2 (2): with probability ``mu`` a bound moves by ``+-R[0, s_0]``, staying in the
+        space and keeping the niche's input inside the interval (niche mutation)."""
+        moved = rng.random(self.n_genes) < mu
+        step = rng.integers(-s_0, s_0 + 1, size=self.n_genes)
+        pairs = np.where(moved, genes + step, genes).reshape(-1, 2)
+        lo = np.clip(np.minimum(pairs[:, 0], raw), self.low, self.high)
+        hi = np.clip(np.maximum(pairs[:, 1], raw), self.low, self.high)
+        return np.stack([lo, hi], axis=1).reshape(-1)
+
+    def is_more_general(self, a_gen, b_gen, a_spec, b_spec) -> bool:
+        """Thesis §4.2.2 (4): ``gen`` contains ``spec`` (``l_g <= l_s``, ``u_g >= u_s``) and differs."""
+        contains = bool(np.all(a_gen <= a_spec) and np.all(b_gen >= b_spec))
+        return contains and bool(np.any(a_gen != a_spec) or np.any(b_gen != b_spec))
+
+    def generality(self, a: np.ndarray, b: np.ndarray) -> float:
+        """The share of the space the intervals cover, summed over attributes."""
+        return float(np.sum((b - a + 1) / (self.high - self.low + 1)))
+
+    def generality_all(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.sum((b - a + 1) / (self.high - self.low + 1), axis=1)
+
+    def text(self, a: np.ndarray, b: np.ndarray) -> str:
+        """The condition as ``[l0,u0] [l1,u1]``; a full-range attribute reads ``#``."""
+        parts = []
+        for lo, hi, low, high in zip(a, b, self.low, self.high, strict=True):
+            parts.append("#" if lo == low and hi == high else f"[{int(lo)},{int(hi)}]")
+        return " ".join(parts)
+
+    def spec(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "low": self.low.tolist(),
+            "high": self.high.tolist(),
+            "shape": list(self.shape),
+            "scalar": self.scalar,
+        }
+
+
+def _is_integer_dtype(dtype: Any) -> bool:
+    return np.issubdtype(dtype, np.integer) or np.issubdtype(dtype, np.bool_)
+
+
+def representation_for(space: Any) -> Ternary | Interval:
+    """The condition representation of an observation space (AGENTS-SPEC §1), or ``TypeError``."""
+    if isinstance(space, spaces.MultiBinary):
+        return Ternary(int(np.prod(space.shape)), tuple(space.shape))
+    if isinstance(space, spaces.Box):
+        if not _is_integer_dtype(space.dtype):
+            raise TypeError(
+                f"cannot build classifier conditions for the continuous observation space {_describe(space)}; "
+                "discretise it first (e.g. mo_lcs_envs.wrappers.DiscretizeObservation)"
+            )
+        if not (np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))):
+            raise TypeError(f"an integer Box needs finite bounds, got {_describe(space)}")
+        low, high = space.low.reshape(-1), space.high.reshape(-1)
+        if np.all(low == 0) and np.all(high == 1):
+            return Ternary(low.size, tuple(space.shape))
+        return Interval(low, high, tuple(space.shape), scalar=False)
+    if isinstance(space, spaces.MultiDiscrete):
+        start = np.asarray(getattr(space, "start", np.zeros_like(space.nvec)))
+        nvec = np.asarray(space.nvec)
+        return Interval(start, start + nvec - 1, tuple(nvec.shape), scalar=False)
+    if isinstance(space, spaces.Discrete):
+        start = int(space.start)
+        return Interval(np.array([start]), np.array([start + int(space.n) - 1]), (), scalar=True)
+    raise TypeError(
+        f"classifier systems read MultiBinary, MultiDiscrete, Discrete or integer Box observations, "
+        f"not {_describe(space)}"
+    )
+
+
+def representation_from_spec(spec: dict[str, Any]) -> Ternary | Interval:
+    """Rebuild a representation from :meth:`spec` (used by ``load``)."""
+    if spec["kind"] == "ternary":
+        return Ternary(spec["n_bits"], tuple(spec["shape"]))
+    return Interval(np.array(spec["low"]), np.array(spec["high"]), tuple(spec["shape"]), spec["scalar"])

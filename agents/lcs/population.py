@@ -1,0 +1,138 @@
+"""The classifier population as a struct of arrays with macro-classifiers (numerosity).
+
+One row (slot) per macro-classifier; ``num[slot] == 0`` marks a free slot. The arrays are allocated for
+``min(n, initial)`` slots and doubled when full, never beyond ``n + slack`` (the bound N on the sum of
+numerosities also bounds the number of macro-classifiers; ``slack`` covers the children a GA inserts
+before deletion restores the bound). ``uid`` identifies the classifier in a slot: sets hold slots and
+their uids, so a slot freed and reused by another classifier is never mistaken for the old one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+INITIAL_SLOTS = 1024
+SLACK = 4
+
+# Array fields: name -> (columns: None = one value per slot, "k" = one per objective, "w" = condition width)
+FIELDS: dict[str, tuple[str | None, type]] = {
+    "cond_a": ("w", np.int64),  # ternary: care plane (uint64); interval: lower bounds
+    "cond_b": ("w", np.int64),  # ternary: value plane (uint64); interval: upper bounds
+    "action": (None, np.int64),
+    "weight": (None, np.int64),  # the MOXCS weight index of the classifier (always 0 for XCS)
+    "num": (None, np.int64),  # numerosity n
+    "exp": (None, np.int64),  # experience
+    "ts": (None, np.int64),  # time stamp of the last GA in a set the classifier belonged to
+    "asz": (None, np.float64),  # action-set size estimate as
+    "p": ("k", np.float64),  # prediction p (one per objective)
+    "eps": ("k", np.float64),  # prediction error epsilon
+    "fit": ("k", np.float64),  # fitness F (macro-classifier fitness, as in Butz & Wilson)
+    "uid": (None, np.int64),
+}
+
+
+class Population:
+    """Fixed-bound struct-of-arrays population; see the module docstring."""
+
+    def __init__(self, cond_width: int, cond_dtype: type, n_objectives: int, n_max: int) -> None:
+        self.cond_width = int(cond_width)
+        self.cond_dtype = cond_dtype
+        self.k = int(n_objectives)
+        self.n_max = int(n_max)
+        self.capacity_max = self.n_max + SLACK
+        self.next_uid = 1
+        self._allocate(min(self.capacity_max, INITIAL_SLOTS))
+
+    # ---------------------------------------------------------------------------------- storage
+    def _shape(self, cols: str | None, rows: int) -> tuple[int, ...]:
+        if cols is None:
+            return (rows,)
+        return (rows, self.k if cols == "k" else self.cond_width)
+
+    def _dtype(self, name: str, dtype: type) -> type:
+        return self.cond_dtype if name in ("cond_a", "cond_b") else dtype
+
+    def _allocate(self, rows: int) -> None:
+        for name, (cols, dtype) in FIELDS.items():
+            setattr(self, name, np.zeros(self._shape(cols, rows), dtype=self._dtype(name, dtype)))
+
+    @property
+    def capacity(self) -> int:
+        return int(self.num.shape[0])
+
+    def _grow(self) -> None:
+        rows = min(self.capacity_max, 2 * self.capacity)
+        if rows <= self.capacity:
+            raise RuntimeError("population overflow: more macro-classifiers than N + slack")
+        for name, (cols, dtype) in FIELDS.items():
+            old = getattr(self, name)
+            new = np.zeros(self._shape(cols, rows), dtype=self._dtype(name, dtype))
+            new[: old.shape[0]] = old
+            setattr(self, name, new)
+
+    # ---------------------------------------------------------------------------------- bookkeeping
+    def active(self) -> np.ndarray:
+        """The occupied slots, in slot order."""
+        return np.flatnonzero(self.num > 0)
+
+    def micro_size(self) -> int:
+        """The sum of numerosities (the number of micro-classifiers), bounded by N."""
+        return int(self.num.sum())
+
+    def macro_size(self) -> int:
+        return int(np.count_nonzero(self.num))
+
+    def free_slot(self) -> int:
+        free = np.flatnonzero(self.num == 0)
+        if free.size == 0:
+            self._grow()
+            free = np.flatnonzero(self.num == 0)
+        return int(free[0])
+
+    def add(self, cond_a, cond_b, action, weight, p, eps, fit, ts, asz=1.0, num=1, exp=0) -> int:
+        """Write a new macro-classifier into the lowest free slot and return the slot."""
+        slot = self.free_slot()
+        self.cond_a[slot] = cond_a
+        self.cond_b[slot] = cond_b
+        self.action[slot] = action
+        self.weight[slot] = weight
+        self.num[slot] = num
+        self.exp[slot] = exp
+        self.ts[slot] = ts
+        self.asz[slot] = asz
+        self.p[slot] = p
+        self.eps[slot] = eps
+        self.fit[slot] = fit
+        self.uid[slot] = self.next_uid
+        self.next_uid += 1
+        return slot
+
+    def remove(self, slot: int) -> None:
+        self.num[slot] = 0
+        self.uid[slot] = 0
+
+    def identical(self, cond_a, cond_b, action: int, weight: int) -> int:
+        """The slot of a classifier with this condition, action and weight, or -1."""
+        same = (
+            (self.num > 0)
+            & (self.action == action)
+            & (self.weight == weight)
+            & np.all(self.cond_a == cond_a, axis=1)
+            & np.all(self.cond_b == cond_b, axis=1)
+        )
+        hits = np.flatnonzero(same)
+        return int(hits[0]) if hits.size else -1
+
+    def valid(self, slots: np.ndarray, uids: np.ndarray) -> np.ndarray:
+        """The slots of a set whose classifiers still exist (deletion may have freed or reused some)."""
+        keep = self.uid[slots] == uids
+        return slots if keep.all() else slots[keep]
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every field trimmed to the used capacity (for ``save``)."""
+        return {name: getattr(self, name) for name in FIELDS}
+
+    def restore(self, arrays: dict[str, np.ndarray], next_uid: int) -> None:
+        for name in FIELDS:
+            setattr(self, name, np.array(arrays[name], dtype=self._dtype(name, FIELDS[name][1])))
+        self.next_uid = int(next_uid)

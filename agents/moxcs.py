@@ -1,0 +1,170 @@
+"""MOXCS: XCS with MOEA/D's decomposition into weighted sub-problems (thesis chapter 4, §4.2.1).
+
+A thin layer over :mod:`agents.lcs`: ``n_weights`` evenly spread weight vectors over ``reward_dim``
+objectives, each with its own classifiers (vector prediction, error and fitness), all learning from
+every transition. See ``docs/agents/moxcs.md``.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+
+from agents.config import MOXCSConfig
+from agents.lcs.agent import LCSAgent
+
+__all__ = ["MOXCS", "evenly_spread_weights", "neighbourhoods"]
+
+
+def evenly_spread_weights(n_weights: int, n_objectives: int) -> np.ndarray:
+    """``n_weights`` weight vectors evenly spread on the simplex (Das & Dennis' lattice, as MOEA/D).
+
+    Two objectives: ``(i / (n - 1), 1 - i / (n - 1))`` for ``i = 0 .. n - 1``, from ``(0, 1)`` to
+    ``(1, 0)`` as in thesis §4.2.1. More objectives: the lattice with ``H`` divisions, which has
+    ``C(H + m - 1, m - 1)`` points; ``n_weights`` must be one of those counts.
+    """
+    m = int(n_objectives)
+    if m < 1:
+        raise ValueError(f"need at least one objective, got {n_objectives}")
+    if m == 1:
+        if n_weights != 1:
+            raise ValueError("a single objective has exactly one weight vector")
+        return np.ones((1, 1))
+    if m == 2:
+        if n_weights == 1:
+            return np.full((1, 2), 0.5)
+        first = np.arange(n_weights) / (n_weights - 1)
+        return np.stack([first, 1.0 - first], axis=1)
+    counts = {}
+    for h in range(1, 200):
+        points = [
+            np.diff(np.concatenate([[-1], np.array(c), [h + m - 1]])) - 1
+            for c in combinations(range(h + m - 1), m - 1)
+        ]
+        counts[len(points)] = h
+        if len(points) == n_weights:
+            return np.array(points, dtype=np.float64)[::-1] / h
+        if len(points) > n_weights:
+            break
+    raise ValueError(
+        f"{n_objectives} objectives admit evenly spread weight sets of {sorted(counts)} vectors, "
+        f"not {n_weights}"
+    )
+
+
+def neighbourhoods(weights: np.ndarray, n_neighbours: int) -> np.ndarray:
+    """Each weight's ``n_neighbours`` nearest weights by Euclidean distance, itself first (§4.2.1)."""
+    dist = np.linalg.norm(weights[:, None, :] - weights[None, :, :], axis=2)
+    return np.argsort(dist, axis=1, kind="stable")[:, :n_neighbours]
+
+
+class MOXCS(LCSAgent):
+    """Multi-objective XCS for a vector-reward Gymnasium env with a ``Discrete`` action space.
+
+    Args:
+        observation_space: ``MultiBinary`` or binary ``Box`` (ternary conditions), ``MultiDiscrete``,
+            integer ``Box`` or ``Discrete`` (interval conditions, §4.2.2); else ``TypeError``.
+        action_space: ``Discrete``.
+        reward_dim: the number of objectives ``m``.
+        config: a :class:`~agents.config.MOXCSConfig` (defaults if omitted).
+        seed: seeds the agent's one ``np.random.Generator``.
+        action_names: names shown by ``rules()``/``explain()`` (else read from the env if it has them).
+
+    ``act(obs, weights)`` serves any linear preference: every weight's classifiers predict the return
+    vector of each action under that weight's policy, and the action whose predicted vector is best for
+    ``weights`` (``weights @ PA``) is taken. For a learned weight this is the thesis' greedy choice.
+    """
+
+    config_class = MOXCSConfig
+    kind = "moxcs"
+
+    def __init__(
+        self,
+        observation_space: Any,
+        action_space: Any,
+        reward_dim: int = 2,
+        config: MOXCSConfig | None = None,
+        seed: int | None = None,
+        action_names: Any = None,
+    ) -> None:
+        if not (isinstance(reward_dim, int | np.integer) and reward_dim >= 1):
+            raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
+        super().__init__(
+            observation_space,
+            action_space,
+            reward_dim=int(reward_dim),
+            config=config,
+            seed=seed,
+            action_names=action_names,
+        )
+
+    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
+        w = evenly_spread_weights(self.config.n_weights, self.reward_dim)
+        return w, neighbourhoods(w, min(self.config.n_neighbours, len(w)))
+
+    def _normalisation(self) -> dict[str, bool]:
+        return {"normalise": self.config.normalise, "normalise_errors": True}
+
+    # ------------------------------------------------------------------------------ acting
+    def _check_weights(self, weights: Any) -> np.ndarray:
+        if weights is None:
+            return np.full(self.reward_dim, 1.0 / self.reward_dim)
+        w = np.asarray(weights, dtype=np.float64).reshape(-1)
+        if w.size != self.reward_dim:
+            raise ValueError(f"weights must have {self.reward_dim} entries, got {weights!r}")
+        return w
+
+    def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``(actions, vectors)``: every advocated (weight, action) pair's predicted return vector."""
+        pa = self.prediction_array(obs)
+        flat = pa.reshape(-1, self.reward_dim)
+        ok = ~np.isnan(flat).any(axis=1)
+        actions = np.tile(np.arange(self.action_space.n), pa.shape[0])
+        return actions[ok], flat[ok]
+
+    def act(self, obs: Any, weights: Any = None) -> int:
+        """The greedy action for the linear preference ``weights`` (default: equal weights)."""
+        w = self._check_weights(weights)
+        actions, vectors = self._candidates(obs)
+        if actions.size == 0:
+            return 0
+        return int(actions[int(np.argmax(vectors @ w))])
+
+    def predict_front(self, obs: Any) -> np.ndarray:
+        """The non-dominated predicted return vectors in ``obs``, ``(k, reward_dim)``, sorted by the first
+        objective (every objective maximised)."""
+        _, vectors = self._candidates(obs)
+        return non_dominated(vectors)
+
+    def track(self, obs: Any, target: Any) -> int:
+        """The action whose predicted return vector is nearest to ``target`` (Euclidean).
+
+        To follow the policy of a front point ``J`` from the start, call ``track(obs, J)``, step, and
+        continue with ``target = (target - reward) / gamma``.
+        """
+        goal = np.asarray(target, dtype=np.float64).reshape(-1)
+        if goal.size != self.reward_dim:
+            raise ValueError(f"target must have {self.reward_dim} entries, got {target!r}")
+        actions, vectors = self._candidates(obs)
+        if actions.size == 0:
+            return 0
+        return int(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
+
+    def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
+        w = self._check_weights(weights)
+        return self.act(obs, w), f"best predicted return for weights {np.round(w, 4).tolist()}"
+
+
+def non_dominated(points: np.ndarray) -> np.ndarray:
+    """The distinct non-dominated rows of ``points`` (maximisation), sorted by the first column."""
+    if len(points) == 0:
+        return np.zeros((0, points.shape[1] if points.ndim == 2 else 0))
+    pts = np.unique(points, axis=0)
+    keep = []
+    for i, p in enumerate(pts):
+        dominated = np.any(np.all(pts >= p, axis=1) & np.any(pts > p, axis=1))
+        if not dominated:
+            keep.append(i)
+    return pts[keep]

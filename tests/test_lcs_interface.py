@@ -1,0 +1,187 @@
+"""save/load round trips, rules() and explain(), and the config docstrings (AGENTS-SPEC §1)."""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import inspect
+import zipfile
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from mo_gymnasium.wrappers import LinearReward
+
+import mo_lcs_envs  # noqa: F401  (registers the ids)
+from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
+from agents import config as config_module
+
+
+def xcs_agent(n_problems=20):
+    env = LinearReward(gym.make("MOMaze4-v0"), weight=np.array([0.5, 0.5]))
+    agent = XCS(env.observation_space, env.action_space, config=XCSConfig(n=200, theta_ga=5), seed=1)
+    agent.learn(env, n_problems)
+    return agent, env
+
+
+def moxcs_agent(env_id="MOMaze4-v0", n_problems=10):
+    env = gym.make(env_id)
+    cfg = MOXCSConfig(n=500, n_weights=3, n_neighbours=2, theta_ga=5)
+    agent = MOXCS(env.observation_space, env.action_space, config=cfg, seed=1)
+    agent.learn(env, n_problems)
+    return agent, env
+
+
+@pytest.mark.parametrize("make", [xcs_agent, moxcs_agent, lambda: moxcs_agent("MODeepSeaTreasure-v0")],
+                         ids=["xcs", "moxcs", "moxcs-interval"])  # fmt: skip
+def test_save_load_round_trip_continues_identically(make, tmp_path):
+    agent, env = make()
+    path = tmp_path / "agent.npz"
+    agent.save(path)
+    loaded = type(agent).load(path)
+    assert loaded.config == agent.config and loaded.action_names == agent.action_names
+    for name, value in agent.core.pop.arrays().items():
+        assert np.array_equal(value, loaded.core.pop.arrays()[name]), name
+    assert loaded.core.t == agent.core.t
+    obs, _ = env.reset(seed=3)
+    assert loaded.act(obs, np.array([0.5, 0.5])) == agent.act(obs, np.array([0.5, 0.5]))
+    # Learning goes on identically: the generator's state travelled with the file.
+    h1 = agent.learn(env, 10)
+    h2 = loaded.learn(env, 10)
+    assert h1.steps == h2.steps and h1.exploit_steps == h2.exploit_steps
+    for name, value in agent.core.pop.arrays().items():
+        assert np.array_equal(value, loaded.core.pop.arrays()[name]), name
+    assert not list(tmp_path.glob("*.tmp"))  # the atomic write leaves no temporary file
+
+
+def test_load_rejects_truncated_foreign_and_other_agent_files(tmp_path):
+    agent, _ = xcs_agent(3)
+    good = tmp_path / "good.npz"
+    agent.save(good)
+    data = good.read_bytes()
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match="truncated or foreign"):
+        XCS.load(truncated)
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, x=np.arange(3))
+    with pytest.raises(ValueError, match=r"truncated or foreign|not a file written"):
+        XCS.load(foreign)
+    text = tmp_path / "text.npz"
+    text.write_text("hello")
+    with pytest.raises(ValueError):
+        XCS.load(text)
+    with pytest.raises(ValueError, match="holds a XCS agent, not a MOXCS"):
+        MOXCS.load(good)
+    # A file whose version field is not ours.
+    with zipfile.ZipFile(good) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    import io
+    import json
+
+    meta = json.loads(str(np.load(io.BytesIO(members["meta.npy"]))[()]))
+    meta["version"] = 999
+    buf = io.BytesIO()
+    np.save(buf, np.array(json.dumps(meta)))
+    members["meta.npy"] = buf.getvalue()
+    other = tmp_path / "other.npz"
+    with zipfile.ZipFile(other, "w") as z:
+        for n, b in members.items():
+            z.writestr(n, b)
+    with pytest.raises(ValueError, match="version 999"):
+        XCS.load(other)
+
+
+def test_rules_table_xcs():
+    agent, _ = xcs_agent()
+    table = agent.rules()
+    assert len(table) == agent.core.pop.macro_size()
+    assert table.columns == (
+        "id",
+        "condition",
+        "action",
+        "prediction",
+        "error",
+        "fitness",
+        "numerosity",
+        "experience",
+    )
+    row = table[0]
+    assert set(row["condition"]) <= set("01#") and len(row["condition"]) == 16
+    assert row["action"] in ("north", "east", "south", "west")
+    nums = table.column("numerosity")
+    assert nums == sorted(nums, reverse=True)
+    text = str(table.head(3))
+    assert "condition" in text and row["condition"] in text
+    assert len(agent.rules(sort="id")) == len(table)
+    with pytest.raises(ValueError, match="sort"):
+        agent.rules(sort="nope")
+
+
+def test_rules_table_moxcs_intervals():
+    agent, _ = moxcs_agent("MODeepSeaTreasure-v0")
+    table = agent.rules()
+    assert "weight" in table.columns
+    row = table[0]
+    assert row["prediction"].shape == (2,) and row["weight"].shape == (2,)
+    assert "[" in row["condition"] or "#" in row["condition"]
+
+
+def test_explain_xcs_and_moxcs():
+    agent, env = xcs_agent()
+    obs, _ = env.reset(seed=0)
+    ex = agent.explain(obs)
+    assert ex.action == agent.act(obs)
+    assert ex.prediction_array.shape == (1, 4)
+    assert all(r["condition"] for r in ex.rules)
+    text = str(ex)
+    assert "prediction array" in text and "action:" in text
+    m, menv = moxcs_agent()
+    obs, _ = menv.reset(seed=0)
+    ex = m.explain(obs, weights=[0.1, 0.9])
+    assert ex.action == m.act(obs, [0.1, 0.9]) and ex.prediction_array.shape == (3, 4, 2)
+    assert "0.1" in str(ex)
+
+
+def test_action_names_come_from_the_env_or_the_caller():
+    agent, _ = xcs_agent(1)
+    assert agent.action_names == ("north", "east", "south", "west")
+    named = XCS(gym.spaces.MultiBinary(2), gym.spaces.Discrete(2), action_names=["left", "right"])
+    assert named.action_names == ("left", "right")
+
+
+@pytest.mark.parametrize("cls", [XCSConfig, MOXCSConfig])
+def test_every_config_field_has_a_docstring_with_a_symbol(cls):
+    source = inspect.getsource(config_module)
+    tree = ast.parse(source)
+    node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls.__name__)
+    docs = {}
+    body = node.body
+    for i, stmt in enumerate(body):
+        if isinstance(stmt, ast.AnnAssign) and isinstance(stmt.target, ast.Name):
+            nxt = body[i + 1] if i + 1 < len(body) else None
+            is_doc = isinstance(nxt, ast.Expr) and isinstance(getattr(nxt, "value", None), ast.Constant)
+            docs[stmt.target.id] = nxt.value.value if is_doc else None  # type: ignore[union-attr]
+    fields = [f.name for f in dataclasses.fields(cls)]
+    assert set(fields) == set(docs)
+    for name in fields:
+        assert docs[name], f"{cls.__name__}.{name} has no docstring"
+    for name in (
+        "n",
+        "beta",
+        "gamma",
+        "theta_ga",
+        "p_hash",
+        "epsilon_0",
+        "theta_del",
+        "theta_sub",
+        "chi",
+        "mu",
+    ):
+        assert "`" in docs[name], name
+    assert "`gamma`" in docs["gamma"] and "`N`" in docs["n"] and "`P_#`" in docs["p_hash"]
+    presets = [m for m in vars(cls) if m.startswith("thesis_")]
+    assert presets
+    for m in presets:
+        assert "§" in getattr(cls, m).__doc__, m
+        assert isinstance(getattr(cls, m)(), cls)

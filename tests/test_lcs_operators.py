@@ -1,0 +1,492 @@
+"""Operator unit tests of the classifier-system core against hand-computed values (Butz & Wilson 2001).
+
+Every test runs on both kernel paths (numba and numpy) where a kernel is involved.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from agents import XCSConfig
+from agents.config import MOXCSConfig
+from agents.lcs import backend, kernels
+from agents.lcs.conditions import HASH, Interval, Ternary, representation_for
+from agents.lcs.core import ClassifierSystem, two_point_crossover
+
+PATHS = [pytest.param(True, id="numba"), pytest.param(False, id="numpy")]
+if not backend.NUMBA_AVAILABLE:  # pragma: no cover
+    PATHS = [pytest.param(False, id="numpy")]
+
+
+@pytest.fixture(params=PATHS)
+def path(request):
+    with backend.use_numba(request.param):
+        yield request.param
+
+
+class ScriptedRNG:
+    """A stand-in generator returning scripted draws, so that operators can be checked by hand."""
+
+    def __init__(self, randoms=(), integers=()):
+        self.randoms = list(randoms)
+        self.ints = list(integers)
+
+    def random(self, size=None):
+        if size is None:
+            return self.randoms.pop(0)
+        return np.array([self.randoms.pop(0) for _ in range(size)])
+
+    def integers(self, low, high=None, size=None):
+        if size is None:
+            return self.ints.pop(0)
+        return np.array([self.ints.pop(0) for _ in range(int(np.prod(size)))]).reshape(size)
+
+
+def make_core(space=None, n_actions=2, config=None, weights=None, neighbours=None, rng=None, normalise=False):
+    space = spaces.MultiBinary(3) if space is None else space
+    weights = np.ones((1, 1)) if weights is None else weights
+    neighbours = np.zeros((1, 1), dtype=np.int64) if neighbours is None else neighbours
+    return ClassifierSystem(
+        representation_for(space),
+        n_actions,
+        weights,
+        neighbours,
+        config or XCSConfig(n=100),
+        rng or np.random.default_rng(0),
+        normalise=normalise,
+        normalise_errors=normalise,
+    )
+
+
+def add(core, condition, action=0, weight=0, p=0.0, eps=0.0, fit=0.01, num=1, exp=0, asz=1.0, ts=0):
+    """Add a classifier whose condition is given as text: '01#' (ternary) or [(l, u), ...] (interval)."""
+    rep = core.rep
+    if isinstance(rep, Ternary):
+        genes = np.array([HASH if c == "#" else int(c) for c in condition])
+    else:
+        genes = np.array([v for pair in condition for v in pair])
+    a, b = rep.from_genes(genes)
+    k = core.k
+    return core.pop.add(
+        a, b, action, weight, np.full(k, p, dtype=float), np.full(k, eps, dtype=float),
+        np.full(k, fit, dtype=float), ts=ts, asz=asz, num=num, exp=exp,
+    )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------- matching
+def test_ternary_matching_hand_values(path):
+    core = make_core(spaces.MultiBinary(3))
+    s0 = add(core, "1#0")
+    s1 = add(core, "###")
+    s2 = add(core, "0##")
+    _, x = core.encode(np.array([1, 0, 0]))
+    assert core.match(x).tolist() == [s0, s1]
+    _, x = core.encode(np.array([1, 1, 1]))
+    assert core.match(x).tolist() == [s1]
+    _, x = core.encode(np.array([0, 1, 0]))
+    assert core.match(x).tolist() == [s1, s2]
+
+
+def test_ternary_matching_across_words(path):
+    """A 70-bit observation spans two packed words; a condition specifying bit 69 only matches on it."""
+    core = make_core(spaces.MultiBinary(70))
+    s = add(core, "#" * 69 + "1")
+    obs = np.zeros(70, dtype=np.int64)
+    assert core.match(core.encode(obs)[1]).tolist() == []
+    obs[69] = 1
+    assert core.match(core.encode(obs)[1]).tolist() == [s]
+    assert core.rep.text(core.pop.cond_a[s], core.pop.cond_b[s]) == "#" * 69 + "1"
+
+
+def test_interval_matching_hand_values(path):
+    core = make_core(spaces.MultiDiscrete([11, 10]))
+    s0 = add(core, [(0, 2), (3, 5)])
+    s1 = add(core, [(2, 2), (0, 9)])
+    assert core.match(core.encode(np.array([2, 3]))[1]).tolist() == [s0, s1]
+    assert core.match(core.encode(np.array([3, 3]))[1]).tolist() == []
+    assert core.match(core.encode(np.array([2, 9]))[1]).tolist() == [s1]
+    assert core.rep.text(core.pop.cond_a[s1], core.pop.cond_b[s1]) == "[2,2] #"
+
+
+def test_discrete_is_one_integer_interval(path):
+    core = make_core(spaces.Discrete(5, start=1))
+    s = add(core, [(2, 4)])
+    assert core.match(core.encode(3)[1]).tolist() == [s]
+    assert core.match(core.encode(5)[1]).tolist() == []
+
+
+@pytest.mark.parametrize(
+    "space",
+    [
+        spaces.Box(-1.0, 1.0, (2,)),
+        spaces.Tuple((spaces.Discrete(2),)),
+        spaces.Dict({"a": spaces.Discrete(2)}),
+    ],
+    ids=["float-box", "tuple", "dict"],
+)
+def test_unsupported_spaces_raise_type_error_naming_them(space):
+    with pytest.raises(TypeError, match=type(space).__name__):
+        representation_for(space)
+
+
+def test_integer_box_representations():
+    assert isinstance(representation_for(spaces.Box(0, 1, (4,), dtype=np.int8)), Ternary)
+    rep = representation_for(spaces.Box(0, 7, (2,), dtype=np.int64))
+    assert isinstance(rep, Interval) and rep.high.tolist() == [7, 7]
+
+
+# ---------------------------------------------------------------------------------------------- covering
+def test_covering_creates_one_classifier_per_missing_action(path):
+    cfg = XCSConfig(n=100, p_hash=0.0, p_i=1.5, epsilon_i=0.25, f_i=0.05)
+    core = make_core(spaces.MultiBinary(3), n_actions=4, config=cfg)
+    raw, x = core.encode(np.array([1, 0, 1]))
+    idx = core.match_set(raw, x, cover=True)
+    pop = core.pop
+    assert len(idx) == 4 and sorted(pop.action[idx].tolist()) == [0, 1, 2, 3]
+    assert {core.rep.text(pop.cond_a[s], pop.cond_b[s]) for s in idx} == {"101"}  # P# = 0: the input
+    assert np.all(pop.p[idx] == 1.5) and np.all(pop.eps[idx] == 0.25) and np.all(pop.fit[idx] == 0.05)
+    assert np.all(pop.num[idx] == 1) and np.all(pop.exp[idx] == 0) and np.all(pop.asz[idx] == 1.0)
+    # Covered already: no new classifier.
+    assert core.match_set(raw, x, cover=True).tolist() == idx.tolist()
+
+
+def test_covering_respects_theta_mna_and_p_hash(path):
+    core = make_core(spaces.MultiBinary(3), n_actions=4, config=XCSConfig(n=100, p_hash=1.0, theta_mna=2))
+    raw, x = core.encode(np.array([0, 0, 0]))
+    idx = core.match_set(raw, x, cover=True)
+    assert len(set(core.pop.action[idx].tolist())) == 2
+    assert all(core.rep.text(core.pop.cond_a[s], core.pop.cond_b[s]) == "###" for s in idx)
+
+
+def test_covering_picks_a_missing_action_and_hash_per_bit():
+    """Scripted draws: bits 0 and 2 get '#' (draws below P# = 0.5); the action is the 2nd missing one."""
+    rng = ScriptedRNG(randoms=[0.1, 0.9, 0.2], integers=[1])
+    core = make_core(
+        spaces.MultiBinary(3), n_actions=3, config=XCSConfig(n=100, p_hash=0.5, theta_mna=2), rng=rng
+    )
+    add(core, "###", action=0)
+    raw, x = core.encode(np.array([1, 1, 0]))
+    idx = core.match_set(raw, x, cover=True)
+    new = idx[-1]
+    assert core.pop.action[new] == 2  # missing actions [1, 2], integers -> 1
+    assert core.rep.text(core.pop.cond_a[new], core.pop.cond_b[new]) == "#1#"
+
+
+def test_interval_covering_spread_and_clipping():
+    """§4.2.2: l = x - R[0, s0], u = x + R[0, s0], clipped to the space; scripted spreads."""
+    rng = ScriptedRNG(integers=[2, 0, 1, 3])  # lower spreads (2, 0), upper spreads (1, 3)
+    core = make_core(spaces.MultiDiscrete([11, 10]), config=XCSConfig(n=100, s_0=3), rng=rng)
+    a, b = core.rep.cover(rng, np.array([1, 8]), 0.0, 3)
+    assert a.tolist() == [0, 8] and b.tolist() == [2, 9]  # 1-2 clipped to 0, 8+3 clipped to 9
+
+
+# ---------------------------------------------------------------------------------------------- prediction
+def test_prediction_array_is_fitness_weighted(path):
+    core = make_core(spaces.MultiBinary(3), n_actions=3)
+    add(core, "###", action=0, p=10.0, fit=0.5)
+    add(core, "1##", action=0, p=20.0, fit=0.25)
+    add(core, "###", action=2, p=-4.0, fit=0.1)
+    add(core, "0##", action=1, p=99.0, fit=1.0)  # does not match
+    _raw, x = core.encode(np.array([1, 0, 0]))
+    pa = core.prediction_array(core.match(x))[0, :, 0]
+    assert pa[0] == pytest.approx((10 * 0.5 + 20 * 0.25) / 0.75)
+    assert np.isnan(pa[1])
+    assert pa[2] == pytest.approx(-4.0)
+
+
+def test_moxcs_prediction_array_per_weight_and_objective(path):
+    w = np.array([[0.0, 1.0], [1.0, 0.0]])
+    core = make_core(spaces.MultiBinary(2), weights=w, neighbours=np.array([[0, 1], [1, 0]]), normalise=False)
+    s0 = add(core, "##", action=1, weight=1)
+    core.pop.p[s0] = [-2.0, 30.0]
+    core.pop.fit[s0] = [0.5, 0.2]
+    s1 = add(core, "#1", action=1, weight=1)
+    core.pop.p[s1] = [-4.0, 60.0]
+    core.pop.fit[s1] = [0.5, 0.1]
+    pa = core.prediction_array(core.match(core.encode(np.array([0, 1]))[1]))
+    assert np.isnan(pa[0]).all() and np.isnan(pa[1, 0]).all()
+    assert pa[1, 1].tolist() == pytest.approx([-3.0, (30 * 0.2 + 60 * 0.1) / 0.3])
+    # Thesis §4.2.1 worked example: PA1 = (4, 1), PA2 = (65, 810) for lambda = (0, 1) picks action 2.
+    example = np.array([[[4.0, 65.0], [1.0, 810.0]]])
+    single = make_core(spaces.MultiBinary(2), weights=np.array([[0.0, 1.0]]))
+    assert single.scalarise(example)[0].tolist() == [65.0, 810.0]
+    assert int(single.best(single.scalarise(example))[0]) == 1
+
+
+def test_normalised_scalarisation_eq_4_1():
+    core = make_core(spaces.MultiBinary(2), weights=np.array([[0.5, 0.5]]), normalise=True)
+    core.lo, core.hi = np.array([-10.0, 0.0]), np.array([0.0, 100.0])
+    pa = np.array([[[-5.0, 50.0], [0.0, 0.0]]])
+    assert core.scalarise(pa)[0].tolist() == pytest.approx([0.5 * 0.5 + 0.5 * 0.5, 0.5 * 1.0 + 0.0])
+
+
+# ---------------------------------------------------------------------------------------------- update
+def test_update_set_hand_values(path):
+    """MAM updates then fitness, beta = 0.2, eps0 = 0.5, alpha = 0.1, nu = 5."""
+    cfg = XCSConfig(n=100, beta=0.2, epsilon_0=0.5, alpha=0.1, nu=5.0)
+    core = make_core(config=cfg)
+    s = add(core, "###", fit=0.01)
+    idx = np.array([s])
+    core.update_set(idx, np.array([[10.0]]))
+    pop = core.pop
+    assert pop.exp[s] == 1 and pop.p[s, 0] == 10.0 and pop.eps[s, 0] == 0.0 and pop.asz[s] == 1.0
+    assert pop.fit[s, 0] == pytest.approx(0.01 + 0.2 * (1.0 - 0.01))  # kappa = 1, relative accuracy 1
+    core.update_set(idx, np.array([[20.0]]))
+    assert pop.p[s, 0] == pytest.approx(15.0)  # 10 + (20 - 10) / 2
+    assert pop.eps[s, 0] == pytest.approx(2.5)  # 0 + (|20 - 15| - 0) / 2
+    assert pop.fit[s, 0] == pytest.approx(0.208 + 0.2 * (1.0 - 0.208))
+    pop.exp[s] = 9  # beyond 1 / beta: plain Widrow-Hoff
+    core.update_set(idx, np.array([[25.0]]))
+    assert pop.p[s, 0] == pytest.approx(15.0 + 0.2 * 10.0)
+    assert pop.eps[s, 0] == pytest.approx(2.5 + 0.2 * (abs(25.0 - 17.0) - 2.5))
+
+
+def test_update_fitness_relative_accuracy(path):
+    cfg = XCSConfig(n=100, beta=0.2, epsilon_0=0.5, alpha=0.1, nu=5.0)
+    core = make_core(config=cfg)
+    a = add(core, "###", p=10.0, eps=0.0, fit=0.5, num=1, exp=10, asz=3.0)
+    b = add(core, "1##", p=10.0, eps=1.0, fit=0.5, num=2, exp=10, asz=3.0)
+    core.update_set(np.array([a, b]), np.array([[10.0]]))
+    pop = core.pop
+    eps_b = 1.0 + 0.2 * (0.0 - 1.0)  # 0.8
+    kappa_b = 0.1 * (eps_b / 0.5) ** -5
+    total = 1.0 * 1 + kappa_b * 2
+    assert pop.eps[b, 0] == pytest.approx(eps_b)
+    assert pop.fit[a, 0] == pytest.approx(0.5 + 0.2 * (1.0 / total - 0.5))
+    assert pop.fit[b, 0] == pytest.approx(0.5 + 0.2 * (kappa_b * 2 / total - 0.5))
+    assert pop.asz[a] == pytest.approx(3.0 + 0.2 * (3 - 3.0))  # set size = 1 + 2 micro-classifiers
+
+
+def test_moxcs_update_uses_each_weights_target_and_normalised_error(path):
+    w = np.array([[0.0, 1.0], [1.0, 0.0]])
+    cfg = MOXCSConfig(n=100, epsilon_0=0.1)
+    core = make_core(
+        spaces.MultiBinary(2), weights=w, neighbours=np.array([[0, 1], [1, 0]]), config=cfg, normalise=True
+    )
+    s0 = add(core, "##", weight=0)
+    s1 = add(core, "##", weight=1)
+    targets = np.array([[-1.0, 100.0], [-3.0, 30.0]])
+    core.update_set(np.array([s0, s1]), targets)
+    assert core.pop.p[s0].tolist() == [-1.0, 100.0] and core.pop.p[s1].tolist() == [-3.0, 30.0]
+    assert core.lo.tolist() == [-3.0, 30.0] and core.hi.tolist() == [-1.0, 100.0]
+    assert core.error_scale().tolist() == [2.0, 70.0]
+    # Each weight's niche has one classifier: relative accuracy 1 in both objectives.
+    assert core.pop.fit[s0] == pytest.approx([0.01 + 0.2 * 0.99] * 2)
+
+
+# ---------------------------------------------------------------------------------------------- GA
+def test_roulette_selection_hand_values():
+    core = make_core(config=XCSConfig(n=100, selection="roulette"), rng=ScriptedRNG(randoms=[0.5, 0.2]))
+    a = add(core, "###", fit=1.0)
+    b = add(core, "1##", fit=3.0)
+    pool = np.array([a, b])
+    assert core.select_offspring(pool) == b  # 0.5 * 4 = 2 > 1: the second slice
+    assert core.select_offspring(pool) == a  # 0.2 * 4 = 0.8 < 1
+
+
+def test_tournament_selection_hand_values():
+    """tau = 0.5: a classifier of numerosity n enters with 1 - 0.5 ** n; best micro-fitness wins."""
+    core = make_core(config=XCSConfig(n=100, selection="tournament", tau=0.5))
+    a = add(core, "###", fit=0.9, num=3)  # micro 0.3, enters with 0.875
+    b = add(core, "1##", fit=0.4, num=1)  # micro 0.4, enters with 0.5
+    pool = np.array([a, b])
+    core.rng = ScriptedRNG(randoms=[0.8, 0.4])
+    assert core.select_offspring(pool) == b
+    core.rng = ScriptedRNG(randoms=[0.8, 0.6])
+    assert core.select_offspring(pool) == a
+    core.rng = ScriptedRNG(randoms=[0.9, 0.6, 0.1, 0.9])  # nobody enters, then only a
+    assert core.select_offspring(pool) == a
+
+
+def test_two_point_crossover_hand_values():
+    g0, g1 = np.array([0, 0, 0, 0, 0]), np.array([1, 1, 1, 1, 1])
+    c0, c1 = two_point_crossover(g0, g1, 4, 1)
+    assert c0.tolist() == [0, 1, 1, 1, 0] and c1.tolist() == [1, 0, 0, 0, 1]
+    assert g0.tolist() == [0] * 5  # parents untouched
+
+
+def test_interval_crossover_repairs_bounds():
+    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
+    g0 = rep.genes(np.array([1, 2]), np.array([3, 4]))  # [1, 3, 2, 4]
+    g1 = rep.genes(np.array([5, 0]), np.array([8, 9]))  # [5, 8, 0, 9]
+    c0, c1 = two_point_crossover(g0, g1, 1, 2)  # swap u_0
+    assert rep.repair(c0).tolist() == [1, 8, 2, 4]
+    assert rep.repair(c1).tolist() == [3, 5, 0, 9]  # l_0 = 5 > u_0 = 3: swapped back
+
+
+def test_niche_mutation_ternary():
+    rep = Ternary(4, (4,))
+    genes = np.array([1, HASH, 0, HASH])
+    raw = np.array([1, 0, 0, 1])
+    out = rep.mutate(ScriptedRNG(randoms=[0.0, 0.0, 0.9, 0.9]), genes, raw, mu=0.5, s_0=0)
+    assert out.tolist() == [HASH, 0, 0, HASH]  # specified -> '#', '#' -> the niche's bit
+
+
+def test_interval_mutation_keeps_niche_and_bounds():
+    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
+    genes = np.array([2, 4, 5, 6])
+    raw = np.array([3, 5])
+    rng = ScriptedRNG(randoms=[0.0, 0.0, 0.0, 0.9], integers=[2, -3, -4, 1])
+    out = rep.mutate(rng, genes, raw, mu=0.5, s_0=4)
+    # l0 = 2 + 2 = 4 > x0 = 3 -> 3; u0 = 4 - 3 = 1 < x0 -> 3; l1 = 5 - 4 = 1; u1 unchanged 6
+    assert out.tolist() == [3, 3, 1, 6]
+
+
+def test_ga_children_hand_values():
+    """RUN GA: crossover averages p/eps/F of the parents, children get F * 0.1, n = 1, exp = 0."""
+    cfg = XCSConfig(n=100, theta_ga=10, chi=1.0, mu=0.0, do_ga_subsumption=False, selection="roulette")
+    core = make_core(spaces.MultiBinary(4), n_actions=2, config=cfg)
+    a = add(core, "1###", p=10.0, eps=1.0, fit=0.4, asz=2.0)
+    b = add(core, "#0##", p=20.0, eps=3.0, fit=0.6, asz=2.0)
+    core.t = 11
+    # roulette: 0.1 -> a, 0.9 -> b; crossover draw 0.5 < chi; points x = int(0.2 * 5) = 1, y = int(0.99 * 5) = 4;
+    # mutation draws (4 + action) per child.
+    core.rng = ScriptedRNG(randoms=[0.1, 0.9, 0.5, 0.2, 0.99] + [0.9] * 5 + [0.9] * 5)
+    core.run_ga(np.array([a, b]), np.array([1, 0, 1, 1]))
+    pop = core.pop
+    kids = [s for s in pop.active() if s not in (a, b)]
+    texts = sorted(core.rep.text(pop.cond_a[s], pop.cond_b[s]) for s in kids)
+    assert texts == ["####", "10##"]  # genes 1..3 swapped: "1" + "0##" and "#" + "###"
+    assert kids and all(pop.p[s, 0] == 15.0 and pop.eps[s, 0] == 2.0 for s in kids)
+    assert all(pop.fit[s, 0] == pytest.approx(0.05) and pop.num[s] == 1 and pop.exp[s] == 0 for s in kids)
+    assert pop.ts[a] == 11 and pop.ts[b] == 11
+
+
+def test_ga_waits_for_theta_ga():
+    cfg = XCSConfig(n=100, theta_ga=10)
+    core = make_core(config=cfg)
+    a = add(core, "###", ts=5, num=2)
+    b = add(core, "1##", ts=8, num=1)
+    core.t = 16  # mean time stamp (5*2 + 8) / 3 = 6: 16 - 6 = 10, not above theta_GA
+    core.run_ga(np.array([a, b]), np.array([1, 0, 0]))
+    assert core.pop.macro_size() == 2 and core.pop.ts[a] == 5
+
+
+# ---------------------------------------------------------------------------------------------- deletion
+def test_deletion_vote_hand_values(path):
+    """votes: as*n, times <F>/(F/n) when exp > theta_del and F/n < delta <F>."""
+    num = np.array([1, 2, 0, 1], dtype=np.int64)
+    asz = np.array([10.0, 5.0, 99.0, 4.0])
+    exp = np.array([30, 30, 0, 5], dtype=np.int64)
+    fit = np.array([[0.01], [0.8], [0.0], [0.01]])
+    # <F> = (0.01 + 0.8 + 0.01) / 4 = 0.205; slot 0 is experienced and below 0.1 * 0.205: vote
+    # 10 * 0.205 / 0.01 = 205; slot 1: 10; slot 3 (inexperienced): 4. Total 219.
+    for u, expected in [(0.0, 0), (205 / 219 - 1e-9, 0), (205.5 / 219, 1), (215.5 / 219, 3), (0.999999, 3)]:
+        assert kernels.deletion_slot(num, asz, exp, fit, 20, 0.1, u) == expected
+
+
+def test_delete_from_population_decrements_numerosity_first():
+    core = make_core(config=XCSConfig(n=3), rng=ScriptedRNG(randoms=[0.0, 0.0]))
+    a = add(core, "###", num=2, asz=1.0)
+    add(core, "1##", num=2, asz=1.0)
+    core.delete_from_population()  # 4 > 3: the first slice of the wheel is slot a
+    assert core.pop.num[a] == 1 and core.pop.micro_size() == 3
+    core.delete_from_population()  # at the bound: nothing happens
+    assert core.pop.micro_size() == 3
+    core.pop.num[a] = 2
+    core.rng = ScriptedRNG(randoms=[0.0])
+    core.delete_from_population()
+    core.rng = ScriptedRNG(randoms=[0.0])
+    core.pop.num[a] = 1
+    add(core, "0##", num=1)
+    core.delete_from_population()
+    assert core.pop.num[a] == 0 and core.pop.uid[a] == 0  # numerosity 1: the classifier goes
+
+
+# ---------------------------------------------------------------------------------------------- subsumption
+def test_ga_subsumption_absorbs_child_into_parent():
+    cfg = XCSConfig(
+        n=100, theta_ga=0, chi=0.0, mu=0.0, do_ga_subsumption=True, theta_sub=20, epsilon_0=0.5,
+        selection="roulette",
+    )  # fmt: skip
+    core = make_core(spaces.MultiBinary(3), config=cfg)
+    general = add(core, "1##", eps=0.1, exp=25, fit=0.5)
+    specific = add(core, "10#", eps=0.1, exp=25, fit=0.5)
+    core.t = 10
+    # roulette picks `general` twice; chi = 0: no crossover; no mutation: the children are copies of the
+    # general parent, which subsumes neither (not more general than itself) -> identical: numerosity +1.
+    core.rng = ScriptedRNG(randoms=[0.1, 0.1, 0.9] + [0.9] * 4 + [0.9] * 4)
+    core.run_ga(np.array([general, specific]), np.array([1, 0, 0]))
+    assert core.pop.num[general] == 3 and core.pop.macro_size() == 2
+    # Parents (specific, general): child 1 "10#" is absorbed by parent 2 "1##" (experienced, accurate,
+    # more general); child 2 "1##" is subsumed by neither and is identical to parent 2: numerosity + 1.
+    core.rng = ScriptedRNG(randoms=[0.99, 0.1, 0.9] + [0.9] * 4 + [0.9] * 4)
+    core.t = 100
+    before = core.pop.num[general]
+    core.run_ga(np.array([general, specific]), np.array([1, 0, 0]))
+    assert core.pop.num[general] == before + 2
+    assert core.pop.num[specific] == 1 and core.pop.macro_size() == 2
+
+
+def test_subsumption_needs_experience_and_accuracy():
+    core = make_core(config=XCSConfig(n=100, theta_sub=20, epsilon_0=0.5))
+    s = add(core, "1##", eps=0.1, exp=20)
+    a, b = core.rep.from_genes(np.array([1, 0, HASH]))
+    assert not core.does_subsume(s, a, b, 0, 0)  # exp must exceed theta_sub
+    core.pop.exp[s] = 21
+    assert core.does_subsume(s, a, b, 0, 0)
+    assert not core.does_subsume(s, a, b, 1, 0)  # other action
+    core.pop.eps[s] = 0.6
+    assert not core.does_subsume(s, a, b, 0, 0)  # inaccurate
+
+
+def test_interval_is_more_general_is_containment():
+    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
+    assert rep.is_more_general(np.array([0, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]))
+    assert not rep.is_more_general(np.array([1, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]))
+    assert not rep.is_more_general(np.array([2, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]))
+
+
+def test_action_set_subsumption():
+    cfg = XCSConfig(n=100, do_action_set_subsumption=True, theta_sub=20, epsilon_0=0.5)
+    core = make_core(spaces.MultiBinary(3), config=cfg)
+    general = add(core, "1##", p=5.0, eps=0.0, exp=30, num=2)
+    specific = add(core, "10#", p=5.0, eps=0.0, exp=30, num=3)
+    other = add(core, "#0#", p=5.0, eps=0.0, exp=5, num=1)  # not contained in "1##"
+    core.update_set(np.array([general, specific, other]), np.array([[5.0]]))
+    pop = core.pop
+    assert pop.num[general] == 5 and pop.num[specific] == 0 and pop.num[other] == 1
+
+
+# ---------------------------------------------------------------------------------------------- numerosity
+def test_insert_identical_increments_numerosity():
+    core = make_core()
+    s = add(core, "1#0")
+    a, b = core.rep.from_genes(np.array([1, HASH, 0]))
+    core.insert(a, b, 0, 0, np.zeros(1), np.zeros(1), np.full(1, 0.1), 1.0)
+    assert core.pop.num[s] == 2 and core.pop.macro_size() == 1
+    core.insert(a, b, 1, 0, np.zeros(1), np.zeros(1), np.full(1, 0.1), 1.0)  # other action: new
+    assert core.pop.macro_size() == 2 and core.pop.micro_size() == 3
+
+
+def test_population_bound_holds_while_learning(path):
+    import gymnasium as gym
+
+    from agents import XCS
+
+    class Chain(gym.Env):
+        observation_space = spaces.MultiBinary(6)
+        action_space = spaces.Discrete(2)
+
+        def reset(self, *, seed=None, options=None):
+            super().reset(seed=seed)
+            self.s = 0
+            return self._obs(), {}
+
+        def _obs(self):
+            return np.array([(self.s >> i) & 1 for i in range(6)], dtype=np.int8)
+
+        def step(self, action):
+            self.s = min(self.s + int(action) + 1, 40)
+            done = self.s >= 40
+            return self._obs(), (10.0 if done else 0.0), done, False, {}
+
+    agent = XCS(Chain.observation_space, Chain.action_space, config=XCSConfig(n=60, theta_ga=2), seed=1)
+    sizes = []
+    agent.learn(Chain(), 30, callback=lambda ag, i, h: sizes.append(ag.core.pop.micro_size()))
+    pop = agent.core.pop
+    assert max(sizes) <= 60 and pop.micro_size() == int(pop.num.sum())
+    assert np.all(pop.num >= 0) and np.all((pop.num > 0) == (pop.uid > 0))
+    assert len(np.unique(pop.uid[pop.num > 0])) == pop.macro_size()

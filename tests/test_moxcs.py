@@ -1,0 +1,139 @@
+"""MOXCS: weights and neighbourhoods, interface, smoke runs, and the slow learning checks."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from test_lcs_helpers import EVAL_WEIGHTS, op_rate, rollout
+
+import mo_lcs_envs  # noqa: F401  (registers the ids)
+from agents import MOXCS, MOXCSConfig
+from agents.moxcs import evenly_spread_weights, neighbourhoods, non_dominated
+
+
+def test_weights_and_neighbours_of_the_thesis_example():
+    """§4.2.1: N = 6 weights (0, 1), (0.2, 0.8), ..., (1, 0); T = 3 neighbours of (0, 1) are 1, 2, 3."""
+    w = evenly_spread_weights(6, 2)
+    assert np.allclose(w, [[0, 1], [0.2, 0.8], [0.4, 0.6], [0.6, 0.4], [0.8, 0.2], [1, 0]])
+    nb = neighbourhoods(w, 3)
+    assert nb[0].tolist() == [0, 1, 2]
+    assert nb[3].tolist()[0] == 3 and set(nb[3].tolist()) in ({2, 3, 4},)
+    assert np.linalg.norm(w[0] - w[1]) == pytest.approx(0.283, abs=1e-3)
+    three = evenly_spread_weights(6, 3)
+    assert three.shape == (6, 3) and np.allclose(three.sum(axis=1), 1.0)
+    with pytest.raises(ValueError, match="admit"):
+        evenly_spread_weights(7, 3)
+
+
+def test_non_dominated():
+    pts = np.array([[-1.0, 30.0], [-5.0, 50.0], [-6.0, 40.0], [-1.0, 30.0], [-2.0, 10.0]])
+    assert non_dominated(pts).tolist() == [[-5.0, 50.0], [-1.0, 30.0]]
+
+
+def test_config_presets_and_validation():
+    cfg = MOXCSConfig.thesis_maze()
+    assert (cfg.n, cfg.chi, cfg.mu, cfg.epsilon_0, cfg.theta_del, cfg.theta_sub) == (
+        6000,
+        0.8,
+        0.001,
+        0.05,
+        200,
+        20,
+    )
+    assert (cfg.do_ga_subsumption, cfg.theta_ga, cfg.n_weights) == (False, 500, 11)
+    assert cfg.gamma == 0.9
+    with pytest.raises(ValueError, match="n_neighbours"):
+        MOXCSConfig(n_weights=2, n_neighbours=3)
+    with pytest.raises(ValueError, match="beta"):
+        MOXCSConfig(beta=0.0)
+    with pytest.raises(Exception, match=r"frozen|cannot assign"):
+        cfg.n = 3  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    "env_id,kwargs",
+    [
+        ("MOMaze4-v0", {}),
+        ("MODeepSeaTreasure-v0", {}),
+        ("MODeepSeaTreasureCorridor-v0", {}),
+        ("MOTriFinalMaze-v0", {}),
+    ],
+    ids=["maze4", "dst-interval", "dstc", "tri-final"],
+)
+def test_moxcs_smoke(env_id, kwargs):
+    env = gym.make(env_id, **kwargs)
+    k = env.unwrapped.reward_dim
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=k, config=MOXCSConfig(n=600), seed=0)
+    history = agent.learn(env, 10)
+    assert len(history.steps) == 10 and len(history.exploit_weight) == 10
+    obs, _ = env.reset(seed=0)
+    assert agent.act(obs, np.full(k, 1 / k)) in range(env.action_space.n)
+    front = agent.predict_front(obs)
+    assert front.ndim == 2 and front.shape[1] == k
+    assert agent.track(obs, front[0]) in range(env.action_space.n)
+
+
+def test_moxcs_learns_maze4_front_quickly():
+    env, ev = gym.make("MOMaze4-v0"), gym.make("MOMaze4-v0")
+    agent = MOXCS(
+        env.observation_space, env.action_space, config=MOXCSConfig(n=8000, explore_exploit=False), seed=0
+    )
+    agent.learn(env, 100)
+    assert op_rate(agent, ev, EVAL_WEIGHTS[1], 0.9) >= 0.6
+
+
+def test_bad_inputs():
+    with pytest.raises(TypeError, match="Box"):
+        MOXCS(gym.spaces.Box(0.0, 1.0, (3,)), gym.spaces.Discrete(2))
+    with pytest.raises(ValueError, match="reward_dim"):
+        MOXCS(gym.spaces.MultiBinary(3), gym.spaces.Discrete(2), reward_dim=0)
+    agent = MOXCS(gym.spaces.MultiBinary(3), gym.spaces.Discrete(2), config=MOXCSConfig(n=50))
+    with pytest.raises(ValueError, match="weights"):
+        agent.act(np.zeros(3, dtype=np.int8), np.ones(3))
+
+
+# ------------------------------------------------------------------------------------------- slow
+MAZE_BUDGET = {"MOMaze4-v0": 300, "MOMaze5-v0": 400, "MOMaze6-v0": 400}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", list(MAZE_BUDGET))
+def test_moxcs_op_on_the_mazes(env_id):
+    """Issue 5: median of 10 seeds, %OP = 100 % for (0.1, 0.9) and >= 98 % over the 11 weights within
+    300/400/400 problems (gamma 0.9). Prints the curve per seed every 50 problems."""
+    budget = MAZE_BUDGET[env_id]
+    reporting, average = [], []
+    for seed in range(10):
+        env, ev = gym.make(env_id), gym.make(env_id)
+        agent = MOXCS(
+            env.observation_space, env.action_space, config=MOXCSConfig(explore_exploit=False), seed=seed
+        )
+        curve = []
+        for done in range(50, budget + 1, 50):
+            agent.learn(env, 50)
+            ops = [op_rate(agent, ev, w, 0.9) for w in EVAL_WEIGHTS]
+            curve.append((done, round(100 * ops[1], 1), round(100 * float(np.mean(ops)), 1)))
+        print(env_id, seed, curve)
+        reporting.append(curve[-1][1])
+        average.append(curve[-1][2])
+    print(env_id, "median %OP(0.1, 0.9)", np.median(reporting), "median mean %OP", np.median(average))
+    assert np.median(reporting) == 100.0 and np.median(average) >= 98.0
+
+
+@pytest.mark.slow
+def test_moxcs_reaches_every_dst_treasure():
+    """Issue 5: interval MOXCS on DST reaches each of the 10 treasures from (0, 0) for some weight."""
+    env, ev = gym.make("MODeepSeaTreasure-v0"), gym.make("MODeepSeaTreasure-v0")
+    agent = MOXCS(
+        env.observation_space, env.action_space, config=MOXCSConfig(s_0=2, explore_exploit=False), seed=0
+    )
+    agent.learn(env, 3000)
+    reached = {}
+    for w0 in np.linspace(0, 1, 101):
+        w = np.array([w0, 1 - w0])
+        ret = rollout(agent, ev, w, (0, 0), 1.0)
+        reached.setdefault(float(ret[1]), []).append(round(float(w0), 2))
+    print("treasure -> weights reaching it:", reached)
+    treasures = set(ev.unwrapped.treasures)
+    assert treasures <= set(reached), sorted(treasures - set(reached))
