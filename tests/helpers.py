@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -9,6 +10,33 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
+# STYLE.md: every env docstring has these Markdown sections, in this order, after a one-line summary.
+DOC_SECTIONS = (
+    "Description",
+    "Observation Space",
+    "Action Space",
+    "Reward Space",
+    "Starting State",
+    "Episode End",
+    "Arguments",
+    "Pareto Front",
+    "Version History",
+)
+
+
+def doc_section(doc: str, name: str) -> str:
+    return doc.split(f"## {name}")[1].split("## ")[0]
+
+
+def assert_doc_sections(doc: str | None) -> None:
+    """The fixed sections of STYLE.md, a summary line first, and a Reward Space table with min and max."""
+    assert doc and doc.strip().splitlines()[0].strip(), "a one-line summary comes first"
+    headings = re.findall(r"^\s*## (.+?)\s*$", doc, flags=re.MULTILINE)
+    assert tuple(headings) == DOC_SECTIONS
+    table_header = r"\|\s*index\s*\|\s*objective\s*\|\s*min\s*\|\s*max\s*\|"
+    assert re.search(table_header, doc_section(doc, "Reward Space"))
+
 
 # The canonical moves by action name (SPEC §1); the env's action_names give the action order.
 MOVE_OF_NAME = {"north": (-1, 0), "east": (0, 1), "south": (1, 0), "west": (0, -1)}

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import pickle
-import re
 import warnings
 
 import gymnasium as gym
@@ -12,20 +11,9 @@ import numpy as np
 import pytest
 from conftest import PACKAGE_IDS
 from gymnasium.utils.env_checker import check_env
-from helpers import scripted_episodes
+from helpers import assert_doc_sections, doc_section, scripted_episodes
 
 VECTOR_REWARD_WARNING = "The reward returned by `step()` must be a float"
-DOC_SECTIONS = (
-    "Description",
-    "Observation Space",
-    "Action Space",
-    "Reward Space",
-    "Starting State",
-    "Episode End",
-    "Arguments",
-    "Pareto Front",
-    "Version History",
-)
 
 
 def assert_reward(env: gym.Env, reward) -> None:
@@ -161,12 +149,8 @@ def test_every_render_mode_headless(env_id):
 @pytest.mark.parametrize("env_id", PACKAGE_IDS)
 def test_docstring_sections(env_id):
     doc = type(gym.make(env_id).unwrapped).__doc__
-    assert doc and doc.strip().splitlines()[0].strip(), "a one-line summary comes first"
-    headings = re.findall(r"^\s*## (.+?)\s*$", doc, flags=re.MULTILINE)
-    assert tuple(headings) == DOC_SECTIONS
-    reward_section = doc.split("## Reward Space")[1].split("## ")[0]
-    assert re.search(r"\|\s*index\s*\|\s*objective\s*\|\s*min\s*\|\s*max\s*\|", reward_section)
-    assert "gym.make(" in doc.split("## Arguments")[1].split("## ")[0]
+    assert_doc_sections(doc)
+    assert "gym.make(" in doc_section(doc, "Arguments")
 
 
 @pytest.mark.parametrize("env_id", PACKAGE_IDS)

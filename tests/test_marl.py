@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from gymnasium.error import InvalidAction, ResetNeeded
 from gymnasium.utils.env_checker import data_equivalence
+from helpers import assert_doc_sections, doc_section
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pettingzoo.test import max_cycles_test, parallel_api_test, parallel_seed_test, render_test, seed_test
@@ -35,17 +36,6 @@ CONFIGS = [
     pytest.param(deep_sea_treasure_v0, {"n_submarines": 8, "treasures": "convex"}, id="dst-8-convex"),
 ]
 NORTH, EAST, SOUTH, WEST = range(4)
-DOC_SECTIONS = (
-    "Description",
-    "Observation Space",
-    "Action Space",
-    "Reward Space",
-    "Starting State",
-    "Episode End",
-    "Arguments",
-    "Pareto Front",
-    "Version History",
-)
 
 
 def random_rollout(par, seed: int, steps: int):
@@ -591,12 +581,8 @@ def test_a_taken_treasure_disappears_from_the_picture():
 @pytest.mark.parametrize("module", MODULES)
 def test_docstring_sections(module):
     doc = module.raw_env.__doc__
-    assert doc and doc.strip().splitlines()[0].strip()
-    headings = re.findall(r"^\s*## (.+?)\s*$", doc, flags=re.MULTILINE)
-    assert tuple(headings) == DOC_SECTIONS
-    reward_section = doc.split("## Reward Space")[1].split("## ")[0]
-    assert re.search(r"\|\s*index\s*\|\s*objective\s*\|\s*min\s*\|\s*max\s*\|", reward_section)
-    rows = re.findall(r"^\s*\| (\d) \|", reward_section, flags=re.MULTILINE)
+    assert_doc_sections(doc)
+    rows = re.findall(r"^\s*\| (\d) \|", doc_section(doc, "Reward Space"), flags=re.MULTILINE)
     assert len(rows) == module.parallel_env().reward_dim
 
 

@@ -275,13 +275,7 @@ class GridWorld(gym.Env):
             )
             return None
         agents = [] if self._state is None else [self._cells[self._state]]
-        renderer = self._get_renderer()
-        if self.render_mode == "rgb_array":
-            return renderer.rgb_array(agents)
-        if self.render_mode == "ansi":
-            return renderer.ansi(agents)
-        renderer.human(agents, self.metadata["render_fps"])
-        return None
+        return self._get_renderer().render(self.render_mode, agents, self.metadata["render_fps"])
 
     def draw(self, agents: Sequence[Position] = ()) -> np.ndarray:
         """An ``rgb_array`` frame of the map with agents drawn at ``agents`` (whatever the render mode)."""

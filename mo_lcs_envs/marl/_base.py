@@ -162,13 +162,7 @@ class GridParallelEnv(ParallelEnv):
             return None
         # Every possible agent is drawn, so that agent k keeps colour k after others finished.
         agents = list(self.agent_cells.values())
-        renderer = self._renderer()
-        if self.render_mode == "rgb_array":
-            return renderer.rgb_array(agents)
-        if self.render_mode == "ansi":
-            return renderer.ansi(agents)
-        renderer.human(agents, self.metadata["render_fps"])
-        return None
+        return self._renderer().render(self.render_mode, agents, self.metadata["render_fps"])
 
     def close(self) -> None:
         for renderer in self._renderers.values():

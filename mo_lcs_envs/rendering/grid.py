@@ -199,6 +199,17 @@ class GridRenderer:
         pygame.display.flip()
         self._clock.tick(fps)
 
+    def render(self, mode: str, agents: Sequence[tuple[int, int]], fps: int) -> np.ndarray | str | None:
+        """A Gymnasium ``render()`` for ``mode``: an rgb frame, an ansi string, or a window frame (None)."""
+        if mode == "rgb_array":
+            return self.rgb_array(agents)
+        if mode == "ansi":
+            return self.ansi(agents)
+        if mode == "human":
+            self.human(agents, fps)
+            return None
+        raise ValueError(f"render mode must be 'rgb_array', 'ansi' or 'human', got {mode!r}")
+
     def close(self) -> None:
         """Closes the window if one was opened; safe to call any number of times."""
         if self._window is None:
