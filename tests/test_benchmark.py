@@ -233,3 +233,29 @@ def test_mp4_written_when_an_encoder_is_installed(tmp_path):
     reader = imageio.get_reader(video)
     assert reader.get_meta_data()["fps"] == 4
     assert reader.get_data(0).shape == (8 * 48, 8 * 48, 3)
+
+
+def test_render_a_saved_baseline_agent(tmp_path, capsys):
+    from mo_lcs_envs.benchmark import is_available
+
+    if not is_available("moxcs"):
+        pytest.skip("MOXCS has not landed")
+    import gymnasium as gym
+
+    from agents import MOXCS, MOXCSConfig
+
+    env = gym.make("MOMaze4-v0")
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=MOXCSConfig(n=500), seed=0)
+    agent.learn(env, 5)
+    agent.save(tmp_path / "moxcs.npz")
+    out = tmp_path / "rollout.gif"
+    args = ["render", "--env", "MOMaze4-v0", "--agent", "moxcs", "--agent-file", str(tmp_path / "moxcs.npz")]
+    assert main([*args, "--weights", "0.1,0.9;0.9,0.1", "--out", str(out)]) == 0
+    assert out.is_file() and "2 weight(s)" in capsys.readouterr().out
+    assert main([*args[:-1], str(tmp_path / "missing.npz"), "--out", str(out)]) == 2
+    assert (
+        main(
+            ["render", "--env", "MOMaze4-v0", "--agent-file", str(tmp_path / "moxcs.npz"), "--out", str(out)]
+        )
+        == 2
+    )
