@@ -1,0 +1,375 @@
+"""Shared machinery of the tabular agents (Pareto Q-learning, Q-learning).
+
+Observation hashing into dense state indices, Pareto helpers (the non-dominated filter and the exact 2-D
+hypervolume sweep), the epsilon schedule, the learning-curve record and the atomic ``.npz`` persistence.
+This module imports only numpy, gymnasium and (optionally) numba: the agents never see an env class.
+
+The numba path is used when numba imports and ``MO_LCS_NO_NUMBA`` is not set to a true value, as for the
+classifier systems; the kernels are plain loops, so without numba the very same functions run in Python
+(slower, same results).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+import zipfile
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+ENV_VAR = "MO_LCS_NO_NUMBA"
+FORMAT = "mo-lcs-agents"  # the same tag as the classifier systems' files, so a mix-up is named
+
+try:  # pragma: no cover - depends on the installation
+    import numba as _numba
+except ImportError:  # pragma: no cover
+    _numba = None
+
+NUMBA_ENABLED = _numba is not None and os.environ.get(ENV_VAR, "").strip().lower() not in {
+    "1",
+    "true",
+    "yes",
+    "on",
+}
+
+
+def jit(function: Callable[..., Any]) -> Callable[..., Any]:
+    """``numba.njit(cache=True)`` when numba is enabled, else the function unchanged.
+
+    The plain function stays reachable as ``.py_func`` either way, so tests can compare both paths.
+    """
+    if not NUMBA_ENABLED:
+        function.py_func = function  # type: ignore[attr-defined]
+        return function
+    return _numba.njit(cache=True, nogil=True)(function)  # type: ignore[union-attr]
+
+
+def backend_name() -> str:
+    """``"numba"`` or ``"python"``: the path the kernels run on."""
+    return "numba" if NUMBA_ENABLED else "python"
+
+
+# ------------------------------------------------------------------------------------------ spaces
+def check_action_space(agent: str, action_space: Any) -> int:
+    """The number of actions of a ``Discrete`` space; anything else is a ``TypeError`` naming it."""
+    if not isinstance(action_space, spaces.Discrete):
+        raise TypeError(
+            f"{agent} needs a Discrete action space, not {type(action_space).__name__} {action_space!r}"
+        )
+    return int(action_space.n)
+
+
+class StateIndex:
+    """Observations -> dense state indices ``0, 1, 2, ...`` in order of first sight.
+
+    ``Discrete`` observations hash as one integer; ``MultiDiscrete``, ``MultiBinary`` and integer ``Box``
+    observations as the bytes of their int64 values (flattened). Any other space is a ``TypeError``
+    naming it (a continuous ``Box`` needs a discretising wrapper first). No state is special: the start
+    state is whatever ``reset`` returned.
+    """
+
+    def __init__(self, agent: str, observation_space: Any) -> None:
+        space = observation_space
+        if isinstance(space, spaces.Discrete):
+            self.scalar = True
+            self.obs_size = 1
+        elif isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)) or (
+            isinstance(space, spaces.Box) and np.issubdtype(space.dtype, np.integer)
+        ):
+            self.scalar = False
+            self.obs_size = int(np.prod(space.shape))
+        else:
+            raise TypeError(
+                f"{agent} is tabular and hashes its observations: it needs a Discrete, MultiDiscrete, "
+                f"MultiBinary or integer Box observation space, not {type(space).__name__} {space!r} "
+                "(wrap a continuous Box with a discretising wrapper first)"
+            )
+        self._index: dict[Any, int] = {}
+        self._observations: list[Any] = []
+
+    def __len__(self) -> int:
+        return len(self._observations)
+
+    def key(self, obs: Any) -> Any:
+        if self.scalar:
+            return int(obs)
+        value = np.asarray(obs)
+        if value.size != self.obs_size:
+            raise ValueError(f"observation {obs!r} has {value.size} entries, the space {self.obs_size}")
+        return value.astype(np.int64, copy=False).tobytes()
+
+    def get(self, obs: Any) -> int:
+        """The index of ``obs``, or -1 if it was never seen."""
+        return self._index.get(self.key(obs), -1)
+
+    def add(self, obs: Any) -> int:
+        """The index of ``obs``, giving it the next free index at its first sight."""
+        key = self.key(obs)
+        index = self._index.get(key)
+        if index is None:
+            index = len(self._observations)
+            self._index[key] = index
+            self._observations.append(
+                int(obs) if self.scalar else np.asarray(obs).astype(np.int64).reshape(-1).copy()
+            )
+        return index
+
+    def observations(self) -> np.ndarray:
+        """Every observation seen, in index order: ``(n,)`` for Discrete, else ``(n, obs_size)`` int64."""
+        if self.scalar:
+            return np.asarray(self._observations, dtype=np.int64)
+        if not self._observations:
+            return np.zeros((0, self.obs_size), dtype=np.int64)
+        return np.stack(self._observations)
+
+    def restore(self, observations: np.ndarray) -> None:
+        self._index.clear()
+        self._observations.clear()
+        for obs in observations:
+            self.add(obs)
+        if len(self) != len(observations):
+            raise ValueError("the saved observations are not distinct")
+
+
+def space_spec(space: Any) -> dict[str, Any]:
+    """A JSON description of a space, inverted by :func:`space_from_spec`."""
+    if isinstance(space, spaces.MultiBinary):
+        return {"type": "MultiBinary", "n": np.asarray(space.n).tolist()}
+    if isinstance(space, spaces.Discrete):
+        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
+    if isinstance(space, spaces.MultiDiscrete):
+        return {
+            "type": "MultiDiscrete",
+            "nvec": space.nvec.tolist(),
+            "start": np.asarray(getattr(space, "start", np.zeros_like(space.nvec))).tolist(),
+            "dtype": str(space.dtype),
+        }
+    if isinstance(space, spaces.Box):
+        return {
+            "type": "Box",
+            "low": space.low.tolist(),
+            "high": space.high.tolist(),
+            "shape": list(space.shape),
+            "dtype": str(space.dtype),
+        }
+    raise TypeError(f"cannot save the space {space!r}")
+
+
+def space_from_spec(spec: dict[str, Any]) -> Any:
+    kind = spec["type"]
+    if kind == "MultiBinary":
+        return spaces.MultiBinary(spec["n"])
+    if kind == "Discrete":
+        return spaces.Discrete(spec["n"], start=spec["start"])
+    if kind == "MultiDiscrete":
+        return spaces.MultiDiscrete(spec["nvec"], dtype=spec["dtype"], start=spec["start"])
+    if kind == "Box":
+        return spaces.Box(
+            np.array(spec["low"]), np.array(spec["high"]), shape=tuple(spec["shape"]), dtype=spec["dtype"]
+        )
+    raise ValueError(f"unknown space type {kind!r}")
+
+
+def check_env_spaces(agent: Any, env: Any) -> None:
+    if env.observation_space != agent.observation_space or env.action_space != agent.action_space:
+        raise ValueError(
+            f"the env's spaces ({env.observation_space}, {env.action_space}) differ from the agent's "
+            f"({agent.observation_space}, {agent.action_space})"
+        )
+
+
+# ------------------------------------------------------------------------------------------ schedule
+def linear_epsilon(start: float, final: float, decay_steps: int, t: int) -> float:
+    """``epsilon`` after ``t`` steps: linear from ``start`` to ``final`` over ``decay_steps``, then flat."""
+    if decay_steps <= 0 or t >= decay_steps:
+        return final
+    return start + (final - start) * (t / decay_steps)
+
+
+# ------------------------------------------------------------------------------------------ history
+@dataclass
+class History:
+    """The learning curve of one ``learn`` call: one entry per problem (explore episode).
+
+    ``steps[i]`` is the number of env steps of problem ``i``, ``returns[i]`` its discounted return (a
+    vector for multi-objective agents, a float for scalar ones) and ``epsilon[i]`` the exploration rate
+    at its end.
+    """
+
+    steps: list[int] = field(default_factory=list)
+    returns: list[Any] = field(default_factory=list)
+    epsilon: list[float] = field(default_factory=list)
+
+    @property
+    def total_steps(self) -> int:
+        return int(sum(self.steps))
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+
+def progress_bar(done: int, total: int, history: History) -> None:
+    width = 30
+    filled = int(width * done / max(total, 1))
+    sys.stderr.write(
+        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {history.steps[-1]} steps, "
+        f"epsilon {history.epsilon[-1]:.3f}"
+    )
+    sys.stderr.flush()
+
+
+# ------------------------------------------------------------------------------------------ persistence
+def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    """Write ``meta`` (as JSON) and ``arrays`` to one ``.npz`` atomically (temp file, then ``os.replace``).
+
+    Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``.
+    """
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, meta=np.array(json.dumps({"format": FORMAT, **meta})), **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def load_npz(
+    path: str | os.PathLike[str], agent: str, version: int
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Read a file written by :func:`save_npz` for ``agent``; anything else is a ``ValueError``."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"][()]))
+            arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path} is not a readable saved agent (truncated or foreign file): {exc}") from exc
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a file written by an mo-lcs-envs agent's save()")
+    if meta.get("agent") != agent:
+        raise ValueError(f"{path} holds a {meta.get('agent')} agent, not a {agent}")
+    if meta.get("version") != version:
+        raise ValueError(f"{path} has format version {meta.get('version')!r}; this code reads {version}")
+    return meta, arrays
+
+
+# ------------------------------------------------------------------------------------------ Pareto kernels
+@jit
+def nd_filter(points: np.ndarray, m: int, out: np.ndarray) -> int:
+    """Write the distinct non-dominated rows of ``points[:m]`` (maximisation) to ``out``; return how many.
+
+    The rows come out sorted by the first objective, descending. Two objectives: one sweep after sorting
+    (within equal first objectives only the largest second survives, once); more: pairwise tests.
+    """
+    if m == 0:
+        return 0
+    d = points.shape[1]
+    order = np.argsort(-points[:m, 0], kind="mergesort")
+    count = 0
+    if d == 2:
+        best = -np.inf
+        i = 0
+        while i < m:
+            x = points[order[i], 0]
+            y = points[order[i], 1]
+            j = i + 1
+            while j < m and points[order[j], 0] == x:
+                if points[order[j], 1] > y:
+                    y = points[order[j], 1]
+                j += 1
+            if y > best:
+                out[count, 0] = x
+                out[count, 1] = y
+                count += 1
+                best = y
+            i = j
+        return count
+    for ii in range(m):
+        i = order[ii]
+        keep = True
+        for jj in range(m):
+            if jj == ii:
+                continue
+            j = order[jj]
+            geq = True
+            gt = False
+            for k in range(d):
+                if points[j, k] < points[i, k]:
+                    geq = False
+                    break
+                if points[j, k] > points[i, k]:
+                    gt = True
+            # dominated, or an exact duplicate of a row that comes earlier in the order
+            if geq and (gt or jj < ii):
+                keep = False
+                break
+        if keep:
+            for k in range(d):
+                out[count, k] = points[i, k]
+            count += 1
+    return count
+
+
+@jit
+def hypervolume_2d(points: np.ndarray, m: int, ref: np.ndarray) -> float:
+    """The exact hypervolume of ``points[:m]`` (maximisation, 2 objectives) above ``ref``.
+
+    A sweep over the points sorted by the first objective, descending; points that do not dominate
+    ``ref`` add nothing. The points need not be non-dominated.
+    """
+    if m == 0:
+        return 0.0
+    order = np.argsort(-points[:m, 0], kind="mergesort")
+    volume = 0.0
+    height = ref[1]
+    for ii in range(m):
+        i = order[ii]
+        x = points[i, 0]
+        y = points[i, 1]
+        if x <= ref[0]:
+            break
+        if y > height:
+            volume += (x - ref[0]) * (y - height)
+            height = y
+    return volume
+
+
+def non_dominated(points: Any) -> np.ndarray:
+    """The distinct non-dominated rows of ``points`` (maximisation), sorted by the first objective,
+    ascending."""
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    if pts.ndim != 2:
+        raise ValueError(f"points must be a 2-D array, got shape {pts.shape}")
+    out = np.empty_like(pts)
+    count = nd_filter(pts, len(pts), out)
+    return out[:count][::-1].copy()
+
+
+def hypervolume(points: Any, ref: Any) -> float:
+    """The exact hypervolume of 2-objective ``points`` (maximisation) above the reference point ``ref``."""
+    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    reference = np.asarray(ref, dtype=np.float64)
+    if reference.shape != (2,):
+        raise NotImplementedError(
+            "the agents compute hypervolumes for 2 objectives only; use cardinality scoring for more"
+        )
+    return float(hypervolume_2d(pts, len(pts), reference))
+
+
+def finite_or_none(value: float) -> float | None:
+    return None if math.isinf(value) else float(value)
