@@ -220,8 +220,8 @@ def progress_bar(done: int, total: int, history: History) -> None:
     width = 30
     filled = int(width * done / max(total, 1))
     sys.stderr.write(
-        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {history.steps[-1]} steps, "
-        f"epsilon {history.epsilon[-1]:.3f}"
+        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, "
+        f"last {history.steps[-1]} steps, epsilon {history.epsilon[-1]:.3f}"
     )
     sys.stderr.flush()
 
