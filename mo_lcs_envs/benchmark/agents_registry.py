@@ -199,10 +199,11 @@ def baseline_config(config_cls: Any, config: dict[str, Any]) -> Any:
     preset = values.pop("preset", None)
     if preset is None:
         return config_cls(**values)
-    factory = getattr(config_cls, preset, None)
+    factory: Any = getattr(config_cls, preset, None)
     if not callable(factory):
         raise ValueError(f"{config_cls.__name__} has no preset {preset!r}")
-    return dataclasses.replace(factory(), **values)
+    preset_config: Any = factory()
+    return dataclasses.replace(preset_config, **values)
 
 
 def is_scalar_class(cls: Any) -> bool:

@@ -16,6 +16,7 @@ from pathlib import Path
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 USAGE_ERROR = 2
+DESCRIPTION = "The mo-lcs command: list the envs, benchmark an agent, render a rollout, reproduce the thesis."
 
 
 class UsageError(Exception):
@@ -50,7 +51,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="mo-lcs", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="mo-lcs", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
 
     sub.add_parser("list", help="every registered id, its reward space and description line")

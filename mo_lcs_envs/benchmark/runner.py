@@ -143,7 +143,7 @@ def make_learning_env(experiment: Experiment) -> tuple[gym.Env, dict[str, Any]]:
     env = experiment.make_env()
     config = dict(experiment.agent_config)
     if agents_registry.is_scalar(experiment.agent) and getattr(env.unwrapped, "reward_dim", 1) > 1:
-        from mo_gymnasium.wrappers import LinearReward
+        from mo_gymnasium.wrappers import LinearReward  # pyright: ignore[reportPrivateImportUsage]
 
         weights = config.pop("scalarize_weights", None)
         if weights is None:
@@ -278,7 +278,7 @@ def _run_ray(
     if started_here:
         ray.init(num_cpus=max(1, workers), include_dashboard=False, log_to_driver=False)
     try:
-        remote = ray.remote(run_seed)
+        remote: Any = ray.remote(run_seed)  # pyright cannot see through Ray's decorator overloads
         data = experiment.to_dict()
         refs = {remote.remote(data, seed, str(out) if seed == media_seed else None): seed for seed in seeds}
         pending = list(refs)

@@ -40,7 +40,7 @@ def default_weights(reward_dim: int = 2) -> np.ndarray:
     return np.stack([w, 1.0 - w], axis=1)
 
 
-def check_weights(weights: Iterable[Iterable[float]] | np.ndarray | None, reward_dim: int) -> np.ndarray:
+def check_weights(weights: Any, reward_dim: int) -> np.ndarray:
     """Validate evaluation weights: shape ``(k, reward_dim)``, non-negative, each row summing to 1."""
     if weights is None:
         return default_weights(reward_dim)
@@ -308,6 +308,7 @@ def evaluate(
         precisions.append(front_precision(learned, front))
     n_cells = len(fronts)
     start = start_cell(env, fronts)
+    assert start is not None  # an env with open cells always has one
     start_returns = returns[start]
     start_front = fronts[start]
     estimate = non_dominated(start_returns)

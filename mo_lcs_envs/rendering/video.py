@@ -69,7 +69,7 @@ def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
     temporary = path.with_name(f".{path.stem}.{secrets.token_hex(6)}.tmp.mp4")
     try:
         # yuv420p (what players expect) needs even sides; every frame of this package has them
-        imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)
+        imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)  # pyright: ignore
         os.replace(temporary, path)
     except BaseException:
         temporary.unlink(missing_ok=True)
