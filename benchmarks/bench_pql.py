@@ -133,8 +133,8 @@ def main() -> int:
     if not have_anchor:
         print(f"no morl-baselines venv at {args.morlb_python}: timing ours only (see this file's docstring)")
     print(f"{ENV_ID}, gamma {GAMMA}, {args.episodes} episodes per run, seeds 0..{args.seeds - 1}\n")
-    header = f"{'seed':>4} {'agent':<15} {'seconds':>8} {'episodes':>8} {'steps':>8} {'us/step':>8} {'front':>5} {'HV':>8}"
-    print(header)
+    columns = ("seconds", "episodes", "steps", "us/step")
+    print(f"{'seed':>4} {'agent':<15} " + " ".join(f"{c:>8}" for c in columns) + f" {'front':>5} {'HV':>8}")
     totals = {"ours": [0.0, 0], "morl-baselines": [0.0, 0]}
     for seed in range(args.seeds):
         rows = [("ours", run_ours(args.episodes, seed))]
