@@ -1,4 +1,5 @@
-"""Baseline agents for mo-lcs-envs: the classifier systems XCS and MOXCS (thesis chapters 2.6.4 and 4).
+"""Baseline agents for mo-lcs-envs: the classifier systems XCS and MOXCS (thesis chapters 2.6.4 and 4),
+Pareto Q-learning (the chapter 4 baseline) and tabular Q-learning (the chapter 6 baseline).
 
 The agents see only the Gymnasium API (spaces, ``reset``, ``step``) and the reward dimension; this
 package never imports :mod:`mo_lcs_envs`. Hot loops run compiled with numba when it is installed
@@ -8,6 +9,18 @@ package never imports :mod:`mo_lcs_envs`. Hot loops run compiled with numba when
 from agents.config import MOXCSConfig, XCSConfig
 from agents.lcs.agent import History
 from agents.moxcs import MOXCS
+from agents.pql import ParetoQLearning, ParetoQLearningConfig
+from agents.q_learning import QLearning, QLearningConfig
 from agents.xcs import XCS
 
-__all__ = ["MOXCS", "XCS", "History", "MOXCSConfig", "XCSConfig"]
+__all__ = [
+    "MOXCS",
+    "XCS",
+    "History",
+    "MOXCSConfig",
+    "ParetoQLearning",
+    "ParetoQLearningConfig",
+    "QLearning",
+    "QLearningConfig",
+    "XCSConfig",
+]

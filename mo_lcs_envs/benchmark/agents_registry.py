@@ -29,7 +29,10 @@ class AgentEntry:
     factory: AgentFactory | None = None
     # for the baselines: the class in the `agents` package, imported when first used
     target: str | None = None
+    # a scalar agent takes no reward_dim (AGENTS-SPEC §1) ...
     scalar: bool = False
+    # ... and may need the harness to scalarise the env's vector reward (agent_config["scalarize_weights"])
+    needs_scalar_reward: bool = False
 
 
 class RandomAgent:
@@ -74,25 +77,30 @@ def register_agent(
     *,
     description: str,
     target: str | None = None,
-    scalar=False,
+    scalar: bool = False,
+    needs_scalar_reward: bool = False,
 ) -> None:
     """Register an agent under ``name`` (a factory, or a ``module:Class`` target of the baselines)."""
     if (factory is None) == (target is None):
         raise ValueError("register_agent needs exactly one of factory= and target=")
-    _REGISTRY[name] = AgentEntry(name, description, factory, target, scalar)
+    _REGISTRY[name] = AgentEntry(name, description, factory, target, scalar, needs_scalar_reward)
 
 
 register_agent("random", _random_factory, description="uniformly random actions (the floor to beat)")
 register_agent("moxcs", target="agents:MOXCS", description="MOXCS: XCS + MOEA/D (thesis ch 4)")
 register_agent(
-    "xcs", target="agents:XCS", description="XCS on a scalarised reward (thesis ch 5-6)", scalar=True
+    "xcs",
+    target="agents:XCS",
+    description="XCS on a scalarised reward (thesis ch 5-6)",
+    scalar=True,
+    needs_scalar_reward=True,
 )
 register_agent("pareto-xcs", target="agents:ParetoXCS", description="MO-XCS with Pareto sets (thesis ch 3)")
 register_agent("pql", target="agents:ParetoQLearning", description="Pareto Q-learning (Van Moffaert & Nowe)")
 register_agent(
     "q-learning",
     target="agents:QLearning",
-    description="tabular Q-learning, scalarised (thesis ch 6)",
+    description="tabular Q-learning on a linear scalarisation (thesis ch 6)",
     scalar=True,
 )
 
@@ -147,9 +155,9 @@ def check_agent(name: str) -> None:
     _import(name)
 
 
-def is_scalar(name: str) -> bool:
+def needs_scalar_reward(name: str) -> bool:
     entry = _REGISTRY.get(name)
-    return bool(entry and entry.scalar)
+    return bool(entry and entry.needs_scalar_reward)
 
 
 def make_agent(name: str, env: gym.Env, seed: int, config: Mapping[str, Any] | None = None) -> Any:

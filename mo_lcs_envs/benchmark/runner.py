@@ -139,13 +139,16 @@ class StepCounter(gym.Wrapper):
 
 
 def make_learning_env(experiment: Experiment) -> tuple[gym.Env, dict[str, Any]]:
-    """The env the agent learns in (scalarised for scalar agents) and the agent's own config."""
+    """The env the agent learns in and the agent's own config: ``agent_config["scalarize_weights"]``
+    (required by agents that learn scalar rewards, such as XCS) wraps the env in MO-Gymnasium's
+    ``LinearReward``."""
     env = experiment.make_env()
     config = dict(experiment.agent_config)
-    if agents_registry.is_scalar(experiment.agent) and getattr(env.unwrapped, "reward_dim", 1) > 1:
+    weights = config.pop("scalarize_weights", None)
+    vector = getattr(env.unwrapped, "reward_dim", 1) > 1
+    if vector and (weights is not None or agents_registry.needs_scalar_reward(experiment.agent)):
         from mo_gymnasium.wrappers import LinearReward  # pyright: ignore[reportPrivateImportUsage]
 
-        weights = config.pop("scalarize_weights", None)
         if weights is None:
             raise ValueError(
                 f"agent {experiment.agent!r} learns a scalar reward: give agent_config['scalarize_weights'] "
