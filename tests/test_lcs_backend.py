@@ -13,7 +13,7 @@ from mo_gymnasium.wrappers import LinearReward
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
-from agents.lcs import backend
+from agents.lcs import backend, population
 
 pytestmark = pytest.mark.skipif(not backend.NUMBA_AVAILABLE, reason="numba is not installed")
 
@@ -24,10 +24,17 @@ def _run(make_agent, make_env, problems):
     return history, agent.core.pop.arrays()
 
 
-@pytest.mark.parametrize("kind", ["xcs", "moxcs", "moxcs-interval"])
-def test_same_seed_same_curve_on_both_paths(kind):
-    if kind == "xcs":
-        cfg = XCSConfig(n=150, theta_ga=5, do_action_set_subsumption=True)
+@pytest.mark.parametrize("kind", ["xcs", "xcs-roulette", "moxcs", "moxcs-interval", "moxcs-roulette"])
+def test_same_seed_same_curve_on_both_paths(kind, monkeypatch):
+    """Every operator runs on both paths: covering, matching, tournament and roulette selection,
+    crossover, mutation of both condition types, GA and action-set subsumption, insertion with the
+    identical check, deletion, the neighbour update, and the growth of the population arrays."""
+    monkeypatch.setattr(population, "INITIAL_SLOTS", 32)  # the arrays grow during the run
+    if kind.startswith("xcs"):
+        if kind == "xcs":
+            cfg = XCSConfig(n=150, theta_ga=5, do_action_set_subsumption=True)
+        else:
+            cfg = XCSConfig(n=300, theta_ga=5, selection="roulette", mu=0.2, p_hash=0.5)
 
         def make_env():
             return LinearReward(gym.make("MOMaze4-v0"), weight=np.array([0.5, 0.5]))
@@ -36,8 +43,10 @@ def test_same_seed_same_curve_on_both_paths(kind):
             env = make_env()
             return XCS(env.observation_space, env.action_space, config=cfg, seed=3)
     else:
-        env_id = "MOMaze4-v0" if kind == "moxcs" else "MODeepSeaTreasure-v0"
+        env_id = "MODeepSeaTreasure-v0" if kind == "moxcs-interval" else "MOMaze4-v0"
         cfg = MOXCSConfig(n=400, n_weights=3, n_neighbours=2, theta_ga=5, neighbour_update=True, s_0=2)
+        if kind == "moxcs-roulette":
+            cfg = cfg.replace(selection="roulette", mu=0.2, do_action_set_subsumption=True, n=250)
 
         def make_env():
             return gym.make(env_id)
@@ -56,6 +65,7 @@ def test_same_seed_same_curve_on_both_paths(kind):
         assert np.array_equal(a, b)
     for name in pop_nb:
         assert np.array_equal(pop_nb[name], pop_np[name]), name
+    assert pop_nb["num"].shape[0] > 32  # the arrays grew, identically
 
 
 def test_environment_variable_selects_numpy_path():

@@ -161,8 +161,9 @@ def test_covering_respects_theta_mna_and_p_hash(path):
 
 
 def test_covering_picks_a_missing_action_and_hash_per_bit():
-    """Scripted draws: bits 0 and 2 get '#' (draws below P# = 0.5); the action is the 2nd missing one."""
-    rng = ScriptedRNG(randoms=[0.1, 0.9, 0.2], integers=[1])
+    """Scripted draws: first the action, int(0.75 * 2) = 1: the 2nd missing one; then bits 0 and 2 get
+    '#' (draws below P# = 0.5)."""
+    rng = ScriptedRNG(randoms=[0.75, 0.1, 0.9, 0.2])
     core = make_core(
         spaces.MultiBinary(3), n_actions=3, config=XCSConfig(n=100, p_hash=0.5, theta_mna=2), rng=rng
     )
@@ -176,7 +177,8 @@ def test_covering_picks_a_missing_action_and_hash_per_bit():
 
 def test_interval_covering_spread_and_clipping():
     """§4.2.2: l = x - R[0, s0], u = x + R[0, s0], clipped to the space; scripted spreads."""
-    rng = ScriptedRNG(integers=[2, 0, 1, 3])  # lower spreads (2, 0), upper spreads (1, 3)
+    # Per attribute the lower then the upper spread, int(u * (s0 + 1)): lower (2, 0), upper (1, 3).
+    rng = ScriptedRNG(randoms=[0.5, 0.25, 0.0, 0.99])
     core = make_core(spaces.MultiDiscrete([11, 10]), config=XCSConfig(n=100, s_0=3), rng=rng)
     a, b = core.rep.cover(rng, np.array([1, 8]), 0.0, 3)
     assert a.tolist() == [0, 8] and b.tolist() == [2, 9]  # 1-2 clipped to 0, 8+3 clipped to 9
@@ -328,7 +330,8 @@ def test_interval_mutation_keeps_niche_and_bounds():
     rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
     genes = np.array([2, 4, 5, 6])
     raw = np.array([3, 5])
-    rng = ScriptedRNG(randoms=[0.0, 0.0, 0.0, 0.9], integers=[2, -3, -4, 1])
+    # Per gene: the mutation draw, then (if below mu) the step int(u * 9) - 4: +2, -3, -4; gene 3 stays.
+    rng = ScriptedRNG(randoms=[0.0, 0.7, 0.0, 0.15, 0.0, 0.0, 0.9])
     out = rep.mutate(rng, genes, raw, mu=0.5, s_0=4)
     # l0 = 2 + 2 = 4 > x0 = 3 -> 3; u0 = 4 - 3 = 1 < x0 -> 3; l1 = 5 - 4 = 1; u1 unchanged 6
     assert out.tolist() == [3, 3, 1, 6]

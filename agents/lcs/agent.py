@@ -25,7 +25,7 @@ from agents.lcs.population import FIELDS
 from agents.lcs.tables import Explanation, RuleTable
 
 FORMAT = "mo-lcs-agents"
-VERSION = 1
+VERSION = 2  # 2: the operators draw from blocks of uniforms, saved with the agent
 
 
 @dataclass
@@ -259,8 +259,9 @@ class LCSAgent:
         }
         arrays = {f"pop_{name}": value for name, value in core.pop.arrays().items()}
         arrays.update(
-            lo=core.lo, hi=core.hi, z_star=core.z_star, weights=core.weights, neighbours=core.neighbours
-        )
+            lo=core.lo, hi=core.hi, z_star=core.z_star, weights=core.weights, neighbours=core.neighbours,
+            uniforms=core.stream.buf, uniforms_used=core.stream.pos,
+        )  # fmt: skip
         target = Path(path)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
         try:
@@ -300,6 +301,8 @@ class LCSAgent:
             core.t = int(meta["t"])
             core.lo, core.hi, core.z_star = arrays["lo"], arrays["hi"], arrays["z_star"]
             core.weights, core.neighbours = arrays["weights"], arrays["neighbours"]
+            core.stream.buf[:] = arrays["uniforms"]
+            core.stream.pos[:] = arrays["uniforms_used"]
             agent.rng.bit_generator.state = meta["rng"]
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc

@@ -21,9 +21,18 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from agents.lcs import kernels
+from agents.lcs import kernels, steps
 
-HASH = 2  # the gene of a don't-care bit '#'
+HASH = steps.HASH  # the gene of a don't-care bit '#'
+_NO_BOUNDS = np.zeros(1, dtype=np.int64)
+
+
+def _operator_params(p_hash: float = 0.0, mu: float = 0.0, s_0: int = 0) -> np.ndarray:
+    prm = np.zeros(steps.N_PARAMS)
+    prm[steps.P_HASH], prm[steps.MU], prm[steps.S_0] = p_hash, mu, s_0
+    return prm
+
+
 _BIT = np.left_shift(np.uint64(1), np.arange(64, dtype=np.uint64))
 
 
@@ -74,8 +83,9 @@ class Ternary:
         return kernels.match_ternary(a, b, num, x)
 
     def cover(self, rng: np.random.Generator, raw: np.ndarray, p_hash: float, s_0: int):
-        """Butz & Wilson's covering: each bit becomes '#' with probability ``p_hash``, else the input bit."""
-        genes = np.where(rng.random(self.n_bits) < p_hash, HASH, raw)
+        """Butz & Wilson's covering: each bit becomes '#' with probability ``p_hash``, else the input bit
+        (the Python twin of the core's operator, ``agents.lcs.steps``)."""
+        genes = steps.PYTHON.cover_genes(raw, self.kernel_rep(), _operator_params(p_hash=p_hash), rng)
         return self.from_genes(genes)
 
     def genes(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -92,8 +102,13 @@ class Ternary:
 
     def mutate(self, rng: np.random.Generator, genes: np.ndarray, raw: np.ndarray, mu: float, s_0: int):
         """Niche mutation: with probability ``mu`` a bit flips between '#' and the niche's input bit."""
-        flip = rng.random(self.n_bits) < mu
-        return np.where(flip, np.where(genes == HASH, raw, HASH), genes)
+        out = np.array(genes, dtype=np.int64)
+        steps.PYTHON.mutate(out, raw, _operator_params(mu=mu), rng, self.kernel_rep())
+        return out
+
+    def kernel_rep(self) -> tuple[Any, ...]:
+        """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
+        return (True, self.n_bits, _NO_BOUNDS, _NO_BOUNDS)
 
     def is_more_general(self, a_gen, b_gen, a_spec, b_spec) -> bool:
         """Every bit ``gen`` specifies is specified alike in ``spec``, and ``gen`` has more '#'."""
@@ -145,11 +160,14 @@ class Interval:
         return kernels.match_interval(a, b, num, x)
 
     def cover(self, rng: np.random.Generator, raw: np.ndarray, p_hash: float, s_0: int):
-        """Thesis §4.2.2 (1): ``l_i = x_i - R[0, s_0]``, ``u_i = x_i + R[0, s_0]``, clipped to the space."""
-        spread = rng.integers(0, s_0 + 1, size=(2, self.n_attributes))
-        lo = np.maximum(raw - spread[0], self.low)
-        hi = np.minimum(raw + spread[1], self.high)
-        return lo, hi
+        """Thesis §4.2.2 (1): ``l_i = x_i - R[0, s_0]``, ``u_i = x_i + R[0, s_0]``, clipped to the space
+        (per attribute, the lower spread is drawn first)."""
+        genes = steps.PYTHON.cover_genes(raw, self.kernel_rep(), _operator_params(s_0=s_0), rng)
+        return self.from_genes(genes)
+
+    def kernel_rep(self) -> tuple[Any, ...]:
+        """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
+        return (False, self.n_genes, self.low, self.high)
 
     def genes(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.stack([a, b], axis=1).reshape(-1)
@@ -160,18 +178,17 @@ class Interval:
 
     def repair(self, genes: np.ndarray) -> np.ndarray:
         """After crossover of bounds a lower bound may exceed its upper one: swap them back."""
-        pairs = genes.reshape(-1, 2)
-        return np.sort(pairs, axis=1).reshape(-1)
+        out = np.array(genes, dtype=np.int64)
+        steps.PYTHON.repair(out, self.kernel_rep())
+        return out
 
     def mutate(self, rng: np.random.Generator, genes: np.ndarray, raw: np.ndarray, mu: float, s_0: int):
         """Thesis §4.2.2 (2): with probability ``mu`` a bound moves by ``+-R[0, s_0]``, staying in the
-        space and keeping the niche's input inside the interval (niche mutation)."""
-        moved = rng.random(self.n_genes) < mu
-        step = rng.integers(-s_0, s_0 + 1, size=self.n_genes)
-        pairs = np.where(moved, genes + step, genes).reshape(-1, 2)
-        lo = np.clip(np.minimum(pairs[:, 0], raw), self.low, self.high)
-        hi = np.clip(np.maximum(pairs[:, 1], raw), self.low, self.high)
-        return np.stack([lo, hi], axis=1).reshape(-1)
+        space and keeping the niche's input inside the interval (niche mutation). A moved bound's step is
+        drawn right after its own mutation draw."""
+        out = np.array(genes, dtype=np.int64)
+        steps.PYTHON.mutate(out, raw, _operator_params(mu=mu, s_0=s_0), rng, self.kernel_rep())
+        return out
 
     def is_more_general(self, a_gen, b_gen, a_spec, b_spec) -> bool:
         """Thesis §4.2.2 (4): ``gen`` contains ``spec`` (``l_g <= l_s``, ``u_g >= u_s``) and differs."""

@@ -9,6 +9,7 @@ transition towards its own target; the GA of a weight draws its parents from the
 weight and its neighbours.
 
 The procedure names in the docstrings are Butz & Wilson's. All random numbers come from ``self.rng``
+(the operators' through blocks of uniform draws, ``steps.UniformStream``)
 in a fixed order, so a seed fixes the run on either kernel path (``agents.lcs.backend``).
 """
 
@@ -18,17 +19,15 @@ from typing import Any
 
 import numpy as np
 
-from agents.lcs import kernels
+from agents.lcs import backend, kernels, steps
 from agents.lcs.conditions import Interval, Ternary
 from agents.lcs.population import Population
 
 
 def two_point_crossover(g0: np.ndarray, g1: np.ndarray, x: int, y: int) -> tuple[np.ndarray, np.ndarray]:
     """APPLY CROSSOVER (two-point): the genes from ``min(x, y)`` up to ``max(x, y)`` (exclusive) swap."""
-    if x > y:
-        x, y = y, x
-    c0, c1 = g0.copy(), g1.copy()
-    c0[x:y], c1[x:y] = g1[x:y], g0[x:y]
+    c0, c1 = np.array(g0, dtype=np.int64), np.array(g1, dtype=np.int64)
+    steps.PYTHON.crossover(c0, c1, int(x), int(y))
     return c0, c1
 
 
@@ -64,10 +63,12 @@ class ClassifierSystem:
         self.n_weights, self.k = self.weights.shape
         self.cfg = config
         self.rng = rng
+        self.stream = steps.UniformStream()  # the operators' uniform draws, in blocks of ``rng``'s
         self.normalise = bool(normalise)
         self.normalise_errors = bool(normalise_errors)
         self.theta_mna = min(self.n_actions, config.theta_mna or self.n_actions)
         self.pop = Population(rep.width, rep.dtype, self.k, config.n)
+        self._prm = steps.params(config, self.theta_mna, normalise_errors)
         self.t = 0  # Butz & Wilson's actual time: the number of explore steps so far
         # Payoff range of each objective seen in the targets: normalises PA and errors (§4.2.1).
         self.lo = np.full(self.k, np.inf)
@@ -97,6 +98,31 @@ class ClassifierSystem:
     def error_scale(self) -> np.ndarray:
         return self.payoff_range() if self.normalise_errors else np.ones(self.k)
 
+    # ------------------------------------------------------------------------------ kernels
+    def ops(self) -> Any:
+        """The sequential operators in use: compiled (numba path, a real ``np.random.Generator``) or the
+        Python twin (numpy path, or a scripted generator in the operator tests)."""
+        if backend.numba_enabled() and isinstance(self.rng, np.random.Generator):
+            return steps.COMPILED
+        return steps.PYTHON
+
+    def draws(self) -> Any:
+        """The uniform draws the operators read: the generator's current block (refilled when low) as
+        the compiled path reads it or as the Python one does; a scripted generator is read directly."""
+        if not isinstance(self.rng, np.random.Generator):
+            return self.rng
+        self.stream.refill(self.rng)
+        return self.stream.view() if self.ops() is steps.COMPILED else self.stream
+
+    def _rep(self) -> tuple[Any, ...]:
+        return self.rep.kernel_rep()
+
+    def _x(self, x: np.ndarray) -> np.ndarray:
+        return x.view(np.int64) if x.dtype == np.uint64 else x
+
+    def _scales(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.payoff_range(), self.error_scale()
+
     # ------------------------------------------------------------------------------ match set
     def match(self, x: np.ndarray) -> np.ndarray:
         pop = self.pop
@@ -105,32 +131,17 @@ class ClassifierSystem:
     def match_set(self, raw: np.ndarray, x: np.ndarray, cover: bool) -> np.ndarray:
         """GENERATE MATCH SET: the matching slots; with ``cover``, cover until every weight's match set
         advocates ``theta_mna`` actions, one covering classifier at a time, deleting after each."""
-        idx = self.match(x)
         if not cover:
-            return idx
-        pop = self.pop
+            return self.match(x)
+        ops, rep, xv = self.ops(), self._rep(), self._x(x)
         while True:
-            present = np.zeros((self.n_weights, self.n_actions), dtype=bool)
-            present[pop.weight[idx], pop.action[idx]] = True
-            short = np.flatnonzero(present.sum(axis=1) < self.theta_mna)
-            if short.size == 0:
+            self.pop.ensure_room(self.n_weights * self.n_actions + 1)
+            idx, done = ops.match_cover(
+                self.pop.kernel_view(), raw, xv, self.t, self.n_weights, self.n_actions, self._prm,
+                self.draws(), rep,
+            )  # fmt: skip
+            if done:
                 return idx
-            w = int(short[0])
-            missing = np.flatnonzero(~present[w])
-            action = int(missing[self.rng.integers(missing.size)])
-            self.cover(raw, action, w)
-            self.delete_from_population()
-            idx = self.match(x)
-
-    def cover(self, raw: np.ndarray, action: int, weight: int) -> int:
-        """GENERATE COVERING CLASSIFIER for ``raw`` with ``action`` (and ``weight``), added to [P]."""
-        cfg = self.cfg
-        a, b = self.rep.cover(self.rng, raw, cfg.p_hash, cfg.s_0)
-        k = self.k
-        return self.pop.add(
-            a, b, action, weight,
-            np.full(k, cfg.p_i), np.full(k, cfg.epsilon_i), np.full(k, cfg.f_i), ts=self.t,
-        )  # fmt: skip
 
     # ------------------------------------------------------------------------------ prediction
     def prediction_array(self, idx: np.ndarray) -> np.ndarray:
@@ -171,8 +182,8 @@ class ClassifierSystem:
         subsumption."""
         if idx.size == 0:
             return
-        self.lo = np.minimum(self.lo, targets.min(axis=0))
-        self.hi = np.maximum(self.hi, targets.max(axis=0))
+        np.minimum(self.lo, targets.min(axis=0), out=self.lo)
+        np.maximum(self.hi, targets.max(axis=0), out=self.hi)
         pop, cfg = self.pop, self.cfg
         kernels.update_set(
             idx, targets, pop.weight, pop.num, pop.exp, pop.p, pop.eps, pop.asz, pop.fit,
@@ -181,217 +192,105 @@ class ClassifierSystem:
         if cfg.do_action_set_subsumption:
             self.action_set_subsumption(idx)
 
+    def learn_set(self, idx: np.ndarray, uids: np.ndarray, targets: np.ndarray, raw: np.ndarray) -> None:
+        """One explore step's learning on the action set ``idx`` (its members still holding ``uids``):
+        UPDATE SET towards ``targets``, action-set subsumption if enabled, RUN GA; in one kernel call."""
+        self.pop.ensure_room(2 * self.n_weights + 2)
+        self.ops().learn_set(
+            self.pop.kernel_view(), idx, uids, targets, raw, self.t, self._prm, self.draws(), self._rep(),
+            self.n_actions, self.weights, self.neighbours, self.lo, self.hi, self.z_star,
+        )  # fmt: skip
+
     # ------------------------------------------------------------------------------ subsumption
     def could_subsume(self, slot: int) -> bool:
         """COULD SUBSUME: experienced (``exp > theta_sub``) and accurate in every objective."""
-        pop = self.pop
-        if pop.exp[slot] <= self.cfg.theta_sub:
-            return False
-        return bool(np.all(pop.eps[slot] / self.error_scale() < self.cfg.epsilon_0))
+        return bool(self.ops().could_subsume(self.pop.kernel_view(), slot, self.error_scale(), self._prm))
 
     def does_subsume(self, slot: int, cond_a, cond_b, action: int, weight: int) -> bool:
         """DOES SUBSUME: same action (and weight), could subsume, and more general."""
-        pop = self.pop
-        return (
-            int(pop.action[slot]) == action
-            and int(pop.weight[slot]) == weight
-            and self.could_subsume(slot)
-            and self.rep.is_more_general(pop.cond_a[slot], pop.cond_b[slot], cond_a, cond_b)
-        )
+        a, b, scale = self._x(cond_a), self._x(cond_b), self.error_scale()
+        ops, view = self.ops(), self.pop.kernel_view()
+        return bool(ops.does_subsume(view, slot, a, b, action, weight, scale, self._prm, self._rep()))
 
     def action_set_subsumption(self, idx: np.ndarray) -> None:
         """DO ACTION SET SUBSUMPTION within each weight's action set."""
-        pop = self.pop
-        for w in np.unique(pop.weight[idx]):
-            niche = idx[pop.weight[idx] == w]
-            best, best_gen = -1, -np.inf
-            for slot in niche:
-                if not self.could_subsume(int(slot)):
-                    continue
-                gen = self.rep.generality(pop.cond_a[slot], pop.cond_b[slot])
-                if best < 0 or gen > best_gen or (gen == best_gen and self.rng.random() < 0.5):
-                    best, best_gen = int(slot), gen
-            if best < 0:
-                continue
-            for slot in niche:
-                slot = int(slot)
-                if (
-                    slot != best
-                    and pop.num[slot] > 0
-                    and self.rep.is_more_general(
-                        pop.cond_a[best], pop.cond_b[best], pop.cond_a[slot], pop.cond_b[slot]
-                    )
-                ):
-                    pop.num[best] += pop.num[slot]
-                    pop.remove(slot)
+        self.ops().as_subsumption(
+            self.pop.kernel_view(), idx, self.error_scale(), self._prm, self.draws(), self._rep()
+        )
 
     # ------------------------------------------------------------------------------ GA
     def select_offspring(self, pool: np.ndarray) -> int:
         """SELECT OFFSPRING by roulette wheel on fitness, or by tournament on micro-fitness."""
-        pop = self.pop
-        fit = pop.fit[pool, 0]
-        for o in range(1, self.k):
-            fit = fit + pop.fit[pool, o]
-        fit = fit / self.k
-        if self.cfg.selection == "roulette":
-            acc = np.cumsum(fit)
-            j = int(np.searchsorted(acc, self.rng.random() * acc[-1], side="right"))
-            return int(pool[min(j, pool.size - 1)])
-        # Tournament (Butz, Sastry & Goldberg 2003): each micro-classifier enters with probability tau;
-        # the entrant with the highest micro-fitness wins.
-        num = pop.num[pool]
-        enter_p = 1.0 - (1.0 - self.cfg.tau) ** num
-        micro = fit / num
-        while True:
-            entered = self.rng.random(pool.size) < enter_p
-            if entered.any():
-                return int(pool[np.flatnonzero(entered)[np.argmax(micro[entered])]])
+        return int(self.ops().select_offspring(self.pop.kernel_view(), pool, self._prm, self.draws()))
 
     def run_ga(self, idx: np.ndarray, raw: np.ndarray) -> None:
         """RUN GA in the action set ``idx`` (of the situation ``raw``), for every weight whose niche's mean
         time since its last GA exceeds ``theta_GA``."""
         if idx.size == 0:
             return
-        pop, cfg = self.pop, self.cfg
-        idx = idx[pop.num[idx] > 0]  # action-set subsumption may have just removed some
-        uids = pop.uid[idx].copy()
-        for w in np.unique(pop.weight[idx]):
-            w = int(w)
-            # The GA of an earlier weight may have deleted members of this set: keep the living ones.
-            keep = pop.uid[idx] == uids
-            idx, uids = idx[keep], uids[keep]
-            weights_in = pop.weight[idx]
-            niche = idx[weights_in == w]
-            if niche.size == 0:
-                continue
-            n = pop.num[niche]
-            if self.t - int(np.dot(pop.ts[niche], n)) / int(n.sum()) <= cfg.theta_ga:
-                continue
-            pop.ts[niche] = self.t
-            pool = idx[np.isin(weights_in, self.neighbours[w])]
-            self._reproduce(pool, raw, w)
-
-    def _reproduce(self, pool: np.ndarray, raw: np.ndarray, weight: int) -> None:
-        pop, cfg, rep = self.pop, self.cfg, self.rep
-        parents = (self.select_offspring(pool), self.select_offspring(pool))
-        parent_uid = [int(pop.uid[s]) for s in parents]
-        genes = [rep.genes(pop.cond_a[s], pop.cond_b[s]) for s in parents]
-        actions = [int(pop.action[s]) for s in parents]
-        p = [pop.p[s].copy() for s in parents]
-        eps = [pop.eps[s].copy() for s in parents]
-        fit = [pop.fit[s].copy() for s in parents]
-        asz = [float(pop.asz[s]) for s in parents]
-        if self.rng.random() < cfg.chi:
-            # APPLY CROSSOVER: two-point, over the genes (bits, or the bounds l_0, u_0, l_1, ...).
-            x = int(self.rng.random() * (rep.n_genes + 1))
-            y = int(self.rng.random() * (rep.n_genes + 1))
-            g0, g1 = two_point_crossover(genes[0], genes[1], x, y)
-            genes = [rep.repair(g0), rep.repair(g1)]
-            p = [(p[0] + p[1]) / 2] * 2
-            eps = [(eps[0] + eps[1]) / 2] * 2
-            fit = [(fit[0] + fit[1]) / 2] * 2
-        children = []
-        for c in range(2):
-            child_fit = fit[c] * 0.1
-            child_genes = rep.mutate(self.rng, genes[c], raw, cfg.mu, cfg.s_0)
-            action = actions[c]
-            if self.n_actions > 1 and self.rng.random() < cfg.mu:
-                other = int(self.rng.integers(self.n_actions - 1))
-                action = other if other < action else other + 1
-            a, b = rep.from_genes(child_genes)
-            absorbed = False
-            if cfg.do_ga_subsumption:
-                for s, uid in zip(parents, parent_uid, strict=True):
-                    if pop.uid[s] == uid and self.does_subsume(s, a, b, action, weight):
-                        pop.num[s] += 1
-                        absorbed = True
-                        break
-            if not absorbed:
-                self.insert(a, b, action, weight, p[c], eps[c], child_fit, asz[c])
-            children.append(p[c])
-            self.delete_from_population()
-        if getattr(cfg, "neighbour_update", False):
-            self._neighbour_update(pool, children)
-
-    def _neighbour_update(self, pool: np.ndarray, children: list[np.ndarray]) -> None:
-        """§4.2.1 steps (3)-(4): raise the reference point ``z*`` to the children's predictions, then give
-        each neighbour ``l`` in [T] a child's prediction vector when it is nearer to ``z*`` in the
-        Tchebycheff metric ``g(p | lambda_l, z*) = max_o lambda_lo |z*_o - p_o| / range_o``."""
-        pop = self.pop
-        for child in children:
-            self.z_star = np.maximum(self.z_star, child)
-        span = self.payoff_range()
-        for slot in pool:
-            if pop.num[slot] == 0:
-                continue
-            lam = self.weights[pop.weight[slot]]
-            current = np.max(lam * np.abs(self.z_star - pop.p[slot]) / span)
-            for child in children:
-                if np.max(lam * np.abs(self.z_star - child) / span) < current:
-                    pop.p[slot] = child
-                    current = np.max(lam * np.abs(self.z_star - child) / span)
+        self.pop.ensure_room(2 * self.n_weights + 2)
+        span, scale = self._scales()
+        self.ops().run_ga(
+            self.pop.kernel_view(), idx, raw, self.t, self._prm, self.draws(), self._rep(), self.n_actions,
+            self.weights, self.neighbours, self.z_star, span, scale,
+        )  # fmt: skip
 
     def insert(self, a, b, action, weight, p, eps, fit, asz) -> None:
         """INSERT IN POPULATION: an identical classifier gains numerosity, else the child is added."""
-        pop = self.pop
-        same = pop.identical(a, b, action, weight)
-        if same >= 0:
-            pop.num[same] += 1
-        else:
-            pop.add(a, b, action, weight, p, eps, fit, ts=self.t, asz=asz)
+        self.pop.ensure_room(1)
+        self.ops().insert(
+            self.pop.kernel_view(), self._x(a), self._x(b), action, weight, np.asarray(p, dtype=float),
+            np.asarray(eps, dtype=float), np.asarray(fit, dtype=float), float(asz), self.t,
+        )  # fmt: skip
 
     def delete_from_population(self) -> None:
         """DELETE FROM POPULATION: while above N micro-classifiers, one loses numerosity by roulette on
         the deletion vote."""
-        pop, cfg = self.pop, self.cfg
-        if pop.micro_size() <= cfg.n:
-            return
-        slot = kernels.deletion_slot(
-            pop.num, pop.asz, pop.exp, pop.fit, cfg.theta_del, cfg.delta, self.rng.random()
-        )
-        if pop.num[slot] > 1:
-            pop.num[slot] -= 1
-        else:
-            pop.remove(slot)
+        self.ops().delete(self.pop.kernel_view(), self._prm, self.draws())
 
     # ------------------------------------------------------------------------------ problems
     def run_problem(
         self, env: Any, explore: bool, weight: int, seed: int | None = None
     ) -> tuple[int, np.ndarray]:
         """One problem (episode): explore (learning: covering, updates, GA) or exploit (greedy for the
-        weight ``weight``, no learning). Returns the steps taken and the discounted return vector."""
+        weight ``weight``, no learning). Returns the steps taken and the discounted return vector.
+
+        Everything between two env steps is one kernel call (``steps.step``); the last action set of an
+        explore problem learns from the final reward in a second one (``learn_set``)."""
         cfg, pop = self.cfg, self.pop
+        ops, rep, prm = self.ops(), self._rep(), self._prm
+        room = max(self.n_weights * self.n_actions + 1, 2 * self.n_weights + 2)
+        gamma, p_explore, normalise = float(cfg.gamma), float(cfg.p_explore), self.normalise
         obs, _ = env.reset(seed=seed)
-        previous: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        empty = np.zeros(0, dtype=np.int64)
+        p_set, p_uid, p_reward, p_raw, has_prev = empty, empty, np.zeros(self.k), empty, False
         ret = np.zeros(self.k)
         discount = 1.0
-        steps = 0
+        steps_taken = 0
         while True:
             raw, x = self.encode(obs)
-            idx = self.match_set(raw, x, cover=explore)
-            pa = self.prediction_array(idx)
-            action = self.select_action(pa, explore, weight)
-            a_set = idx[pop.action[idx] == action]
-            a_uid = pop.uid[a_set].copy()
-            obs, reward, terminated, truncated, _ = env.step(action)
+            xv = self._x(x)
+            while True:
+                pop.ensure_room(room)
+                action, a_set, a_uid, done = ops.step(
+                    pop.kernel_view(), rep, prm, self.draws(), raw, xv, self.t, explore, weight, p_explore,
+                    gamma, normalise, self.n_actions, self.weights, self.neighbours, self.lo, self.hi,
+                    self.z_star, p_set, p_uid, p_reward, p_raw, has_prev,
+                )  # fmt: skip
+                if done:
+                    break
+            obs, reward, terminated, truncated, _ = env.step(int(action))
             r = self.reward_vector(reward)
-            steps += 1
+            steps_taken += 1
             ret = ret + discount * r
-            discount *= cfg.gamma
+            discount *= gamma
             if explore:
-                if previous is not None:
-                    p_set, p_uid, p_reward, p_raw = previous
-                    p_set = pop.valid(p_set, p_uid)
-                    self.update_set(p_set, self.targets(p_reward, pa))
-                    self.run_ga(p_set, p_raw)
                 if terminated:
-                    a_set = pop.valid(a_set, a_uid)
-                    self.update_set(a_set, self.targets(r, None))
-                    self.run_ga(a_set, raw)
+                    self.learn_set(a_set, a_uid, np.tile(r, (self.n_weights, 1)), raw)
                 self.t += 1
             if terminated or truncated:
-                return steps, ret
-            previous = (a_set, a_uid, r, raw)
+                return steps_taken, ret
+            p_set, p_uid, p_reward, p_raw, has_prev = a_set, a_uid, r, raw, True
 
     def reward_vector(self, reward: Any) -> np.ndarray:
         r = np.asarray(reward, dtype=np.float64).reshape(-1)
@@ -401,14 +300,3 @@ class ClassifierSystem:
                 + (" (wrap the env in mo_gymnasium.wrappers.LinearReward for XCS)" if self.k == 1 else "")
             )
         return r
-
-    def select_action(self, pa: np.ndarray, explore: bool, weight: int) -> int:
-        """SELECT ACTION: in explore problems a random advocated action with probability ``p_explr``,
-        else the best of the weight's scalarised prediction array."""
-        present = ~np.isnan(pa[:, :, 0]).all(axis=0)
-        if not present.any():
-            return int(self.rng.integers(self.n_actions))
-        if explore and self.rng.random() < self.cfg.p_explore:
-            choices = np.flatnonzero(present)
-            return int(choices[self.rng.integers(choices.size)])
-        return int(self.best(self.scalarise(pa)[weight]))

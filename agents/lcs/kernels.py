@@ -307,3 +307,67 @@ def deletion_slot(num, asz, exp, fit, theta_del, delta, u):
     if backend.numba_enabled():
         return int(_deletion_slot_nb(*args))
     return _deletion_slot_np(*args)
+
+
+# ------------------------------------------------------------------------------------- population scans
+
+
+@backend.jit
+def _identical_nb(cond_a, cond_b, action, weight, num, a, b, act, w):  # pragma: no cover - compiled
+    n, width = cond_a.shape
+    for i in range(n):
+        if num[i] == 0 or action[i] != act or weight[i] != w:
+            continue
+        same = True
+        for j in range(width):
+            if cond_a[i, j] != a[j] or cond_b[i, j] != b[j]:
+                same = False
+                break
+        if same:
+            return i
+    return -1
+
+
+def _identical_np(cond_a, cond_b, action, weight, num, a, b, act, w):
+    same = (
+        (num > 0)
+        & (action == act)
+        & (weight == w)
+        & np.all(cond_a == a, axis=1)
+        & np.all(cond_b == b, axis=1)
+    )
+    hits = np.flatnonzero(same)
+    return int(hits[0]) if hits.size else -1
+
+
+def identical(cond_a, cond_b, action, weight, num, a, b, act, w):
+    """The lowest slot holding a classifier with condition ``(a, b)``, action ``act`` and weight ``w``,
+    or -1 (INSERT IN POPULATION's identical-classifier check)."""
+    if backend.numba_enabled():
+        return int(_identical_nb(cond_a, cond_b, action, weight, num, a, b, act, w))
+    return _identical_np(cond_a, cond_b, action, weight, num, a, b, act, w)
+
+
+@backend.jit
+def _free_slot_nb(num):  # pragma: no cover - compiled
+    for i in range(num.shape[0]):
+        if num[i] == 0:
+            return i
+    return -1
+
+
+def _free_slot_np(num):
+    free = np.flatnonzero(num == 0)
+    return int(free[0]) if free.size else -1
+
+
+@backend.jit
+def _micro_size_nb(num):  # pragma: no cover - compiled
+    total = 0
+    for i in range(num.shape[0]):
+        total += num[i]
+    return total
+
+
+def _micro_size_np(num):
+    return int(num.sum())

@@ -40,7 +40,7 @@ class Population:
         self.k = int(n_objectives)
         self.n_max = int(n_max)
         self.capacity_max = self.n_max + SLACK
-        self.next_uid = 1
+        self.counter = np.ones(1, dtype=np.int64)  # counter[0]: the next uid (the compiled GA advances it)
         self._allocate(min(self.capacity_max, INITIAL_SLOTS))
 
     # ---------------------------------------------------------------------------------- storage
@@ -55,6 +55,26 @@ class Population:
     def _allocate(self, rows: int) -> None:
         for name, (cols, dtype) in FIELDS.items():
             setattr(self, name, np.zeros(self._shape(cols, rows), dtype=self._dtype(name, dtype)))
+
+    @property
+    def next_uid(self) -> int:
+        return int(self.counter[0])
+
+    @next_uid.setter
+    def next_uid(self, value: int) -> None:
+        self.counter[0] = int(value)
+
+    def kernel_view(self) -> tuple[np.ndarray, ...]:
+        """The arrays as the tuple ``P`` of :mod:`agents.lcs.steps` (conditions viewed as int64)."""
+        return (
+            self.cond_a.view(np.int64), self.cond_b.view(np.int64), self.action, self.weight, self.num,
+            self.exp, self.ts, self.asz, self.p, self.eps, self.fit, self.uid, self.counter,
+        )  # fmt: skip
+
+    def ensure_room(self, slots: int) -> None:
+        """Grow until ``slots`` slots are free, or to the largest capacity (which always has room)."""
+        while self.capacity - int(np.count_nonzero(self.num)) < slots and self.capacity < self.capacity_max:
+            self._grow()
 
     @property
     def capacity(self) -> int:
@@ -110,18 +130,6 @@ class Population:
     def remove(self, slot: int) -> None:
         self.num[slot] = 0
         self.uid[slot] = 0
-
-    def identical(self, cond_a, cond_b, action: int, weight: int) -> int:
-        """The slot of a classifier with this condition, action and weight, or -1."""
-        same = (
-            (self.num > 0)
-            & (self.action == action)
-            & (self.weight == weight)
-            & np.all(self.cond_a == cond_a, axis=1)
-            & np.all(self.cond_b == cond_b, axis=1)
-        )
-        hits = np.flatnonzero(same)
-        return int(hits[0]) if hits.size else -1
 
     def valid(self, slots: np.ndarray, uids: np.ndarray) -> np.ndarray:
         """The slots of a set whose classifiers still exist (deletion may have freed or reused some)."""
