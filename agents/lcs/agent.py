@@ -68,6 +68,8 @@ class LCSAgent:
 
     config_class: ClassVar[type]
     kind: ClassVar[str]
+    core_class: ClassVar[type] = ClassifierSystem
+    """The classifier system the agent runs (a subclass adds per-classifier data, e.g. ParetoXCS)."""
 
     def __init__(
         self,
@@ -96,7 +98,7 @@ class LCSAgent:
         self.action_names = action_names_of(action_space, action_names)
         self._names_given = action_names is not None
         self.rng = np.random.default_rng(seed)
-        self.core = ClassifierSystem(
+        self.core = self.core_class(
             representation_for(observation_space),
             int(action_space.n),
             *self._weights(),
@@ -262,6 +264,7 @@ class LCSAgent:
             lo=core.lo, hi=core.hi, z_star=core.z_star, weights=core.weights, neighbours=core.neighbours,
             uniforms=core.stream.buf, uniforms_used=core.stream.pos,
         )  # fmt: skip
+        arrays.update({f"extra_{name}": value for name, value in self._save_extra().items()})
         target = Path(path)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
         try:
@@ -304,9 +307,17 @@ class LCSAgent:
             core.stream.buf[:] = arrays["uniforms"]
             core.stream.pos[:] = arrays["uniforms_used"]
             agent.rng.bit_generator.state = meta["rng"]
+            agent._load_extra({n[6:]: v for n, v in arrays.items() if n.startswith("extra_")})
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
         return agent
+
+    def _save_extra(self) -> dict[str, np.ndarray]:
+        """Arrays a subclass saves besides the population (stored as ``extra_<name>``); none here."""
+        return {}
+
+    def _load_extra(self, arrays: dict[str, np.ndarray]) -> None:
+        """Restore what :meth:`_save_extra` wrote (called by ``load`` after the population)."""
 
     @classmethod
     def _rebuild(cls, meta: dict[str, Any]) -> Any:
