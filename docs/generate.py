@@ -136,6 +136,32 @@ def front_section(unwrapped: Any) -> list[str]:
     return lines
 
 
+# CoinRun fronts come from a search over decision sequences; the docs bound it to keep generation fast.
+COINRUN_DOCS_HORIZON = 10
+
+
+def coinrun_section(unwrapped: Any) -> list[str]:
+    """Shortest decisions to a coin and, for the coin-choice tasks, the front of a bounded search."""
+    shortest = unwrapped.shortest_decisions(horizon=COINRUN_DOCS_HORIZON)
+    lines = [
+        f"Start `{unwrapped.start}`, `sub_actions={unwrapped.sub_actions}`: the shortest decision sequence "
+        f"to an episode-ending coin has {shortest if shortest is not None else 'more than ' + str(COINRUN_DOCS_HORIZON)}"
+        " decisions (breadth-first search over decisions)."
+    ]
+    if getattr(unwrapped, "task", None) in ("step_vs_reward", "multi_coin"):
+        front = unwrapped.pareto_front(FRONT_GAMMA, horizon=COINRUN_DOCS_HORIZON)
+        lines += [
+            "",
+            f"Pareto front at gamma = {number(FRONT_GAMMA)} over decision sequences of at most "
+            f"{COINRUN_DOCS_HORIZON} decisions (`env.unwrapped.pareto_front()` searches the whole time limit):",
+            "",
+            "| coins / value | decisions |",
+            "|---|---|",
+        ]
+        lines += [f"| {number(value)} | {number(-time)} |" for value, time in front]
+    return lines
+
+
 def id_section(row: EnvRow, write_png: Callable[[str, np.ndarray], None]) -> list[str]:
     """The part of a family page about one id; renders its picture through ``write_png``."""
     env = gym.make(row.id, render_mode="rgb_array")
@@ -158,7 +184,9 @@ def id_section(row: EnvRow, write_png: Callable[[str, np.ndarray], None]) -> lis
             f"| reward space high | `{vector(reward_space.high)}` |",
             f"| `max_episode_steps` | {env.spec.max_episode_steps if env.spec else row.max_episode_steps} |",
         ]
-        if hasattr(unwrapped, "pareto_front"):
+        if hasattr(unwrapped, "shortest_decisions"):
+            lines += ["", *coinrun_section(unwrapped)]
+        elif hasattr(unwrapped, "pareto_front"):
             lines += ["", *front_section(unwrapped)]
         return lines
     finally:

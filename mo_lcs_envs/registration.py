@@ -30,6 +30,11 @@ _DST = "mo_lcs_envs.envs.deep_sea_treasure:MODeepSeaTreasure"
 _DSTC = "mo_lcs_envs.envs.deep_sea_treasure:MODeepSeaTreasureCorridor"
 _MULTI = "mo_lcs_envs.envs.multi_maze:MOMultiMaze"
 _CAR = "mo_lcs_envs.envs.mountain_car:MOMountainCarZeroThrottle"
+_COINRUN = "mo_lcs_envs.envs.coinrun.env:CoinRun"
+_MOCOINRUN = "mo_lcs_envs.envs.coinrun.env:MOCoinRun"
+# CoinRun limits: 100 decisions (thesis §5.4.2); the env itself also truncates at 1000 engine steps.
+_SVR = "step_vs_reward"
+_SWAPPED = {"1": 30.0, "2": 60.0}  # Jump Left: the far coin 2 is worth 60 (SPEC §3)
 
 ENV_TABLE: tuple[EnvRow, ...] = (
     EnvRow("MOMaze4-v0", _MAZE, 50, "mazes", {"maze": "maze4"}),
@@ -44,6 +49,59 @@ ENV_TABLE: tuple[EnvRow, ...] = (
     EnvRow("MOMultiMaze-Single-v0", _MULTI, 50, "multi_maze", {"layout": "single"}),
     EnvRow("MOMultiMazeConnection-v0", _MULTI, 50, "multi_maze", {"layout": "connection"}),
     EnvRow("MOMountainCarZeroThrottle-v0", _CAR, 1000, "mountain_car"),
+    EnvRow("CoinRun-Env1-v0", _COINRUN, 100, "coinrun", {"level": "env1"}),
+    EnvRow("CoinRun-Env5-v0", _COINRUN, 100, "coinrun", {"level": "env5"}),
+    EnvRow("MOCoinRun-Env1-v0", _MOCOINRUN, 100, "coinrun", {"level": "env1", "task": "action_bias"}),
+    EnvRow("MOCoinRun-Env5-v0", _MOCOINRUN, 100, "coinrun", {"level": "env5", "task": "action_bias"}),
+    EnvRow(
+        "MOCoinRunStepVsReward-Env1-v0", _MOCOINRUN, 100, "coinrun", {"level": "env1_two_coins", "task": _SVR}
+    ),
+    EnvRow(
+        "MOCoinRunStepVsReward-Env5-v0", _MOCOINRUN, 100, "coinrun", {"level": "env5_two_coins", "task": _SVR}
+    ),
+    EnvRow(
+        "MOCoinRunJumpBlock-Block4-v0", _MOCOINRUN, 100, "coinrun", {"level": "jump_block4", "task": _SVR}
+    ),
+    EnvRow(
+        "MOCoinRunJumpBlock-Block7-v0", _MOCOINRUN, 100, "coinrun", {"level": "jump_block7", "task": _SVR}
+    ),
+    EnvRow(
+        "MOCoinRunJumpLeft-Env1-v0",
+        _MOCOINRUN,
+        100,
+        "coinrun",
+        {"level": "jump_left_env1", "task": _SVR, "coin_values": _SWAPPED},
+    ),
+    EnvRow(
+        "MOCoinRunJumpLeft-Env5-v0",
+        _MOCOINRUN,
+        100,
+        "coinrun",
+        {"level": "jump_left_env5", "task": _SVR, "coin_values": _SWAPPED},
+    ),
+    EnvRow(
+        "MOCoinRunMultiCoin-Env1-v0",
+        _MOCOINRUN,
+        100,
+        "coinrun",
+        {"level": "multi_coin_env1", "task": "multi_coin"},
+    ),
+    EnvRow(
+        "MOCoinRunMultiCoin-Env5-v0",
+        _MOCOINRUN,
+        100,
+        "coinrun",
+        {"level": "multi_coin_env5", "task": "multi_coin"},
+    ),
+)
+
+#: Train/test pairs of ids for generalisation (thesis §5.5, §5.7, §5.8.3).
+GENERALIZATION_PAIRS: tuple[tuple[str, str], ...] = (
+    ("CoinRun-Env1-v0", "CoinRun-Env5-v0"),
+    ("MOCoinRun-Env1-v0", "MOCoinRun-Env5-v0"),
+    ("MOCoinRunStepVsReward-Env1-v0", "MOCoinRunStepVsReward-Env5-v0"),
+    ("MOCoinRunJumpBlock-Block4-v0", "MOCoinRunJumpBlock-Block7-v0"),
+    ("MOCoinRunJumpLeft-Env1-v0", "MOCoinRunJumpLeft-Env5-v0"),
 )
 
 ENV_IDS: tuple[str, ...] = tuple(row.id for row in ENV_TABLE)

@@ -16,8 +16,17 @@ from helpers import assert_doc_sections, doc_section, scripted_episodes
 VECTOR_REWARD_WARNING = "The reward returned by `step()` must be a float"
 
 
+# SPEC §1: the single-objective CoinRun ids return a Python float reward.
+SCALAR_REWARD_IDS = {"CoinRun-Env1-v0", "CoinRun-Env5-v0"}
+
+
 def assert_reward(env: gym.Env, reward) -> None:
     space = env.unwrapped.reward_space
+    if env.spec is not None and env.spec.id in SCALAR_REWARD_IDS:
+        assert type(reward) is float, type(reward)
+        assert space.shape == (1,) and env.unwrapped.reward_dim == 1
+        assert space.contains(np.array([reward], dtype=np.float32)), f"{reward} outside {space}"
+        return
     assert isinstance(reward, np.ndarray), type(reward)
     assert reward.dtype == np.float32, reward.dtype
     assert reward.shape == (env.unwrapped.reward_dim,) == space.shape

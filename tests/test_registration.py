@@ -25,7 +25,21 @@ SPEC_IDS = {
     "MOMultiMaze-Single-v0",
     "MOMultiMazeConnection-v0",
     "MOMountainCarZeroThrottle-v0",
+    "CoinRun-Env1-v0",
+    "CoinRun-Env5-v0",
+    "MOCoinRun-Env1-v0",
+    "MOCoinRun-Env5-v0",
+    "MOCoinRunStepVsReward-Env1-v0",
+    "MOCoinRunStepVsReward-Env5-v0",
+    "MOCoinRunJumpBlock-Block4-v0",
+    "MOCoinRunJumpBlock-Block7-v0",
+    "MOCoinRunJumpLeft-Env1-v0",
+    "MOCoinRunJumpLeft-Env5-v0",
+    "MOCoinRunMultiCoin-Env1-v0",
+    "MOCoinRunMultiCoin-Env5-v0",
 }
+# SPEC §1: these return a Python float reward.
+SCALAR_REWARD_IDS = {"CoinRun-Env1-v0", "CoinRun-Env5-v0"}
 
 
 def test_table_has_every_spec_id_once():
@@ -82,7 +96,10 @@ def test_mo_gymnasium_make(env_id):
     env = mo_gymnasium.make(env_id)
     env.reset(seed=0)
     _, reward, *_ = env.step(0)
-    assert reward.shape == (env.unwrapped.reward_dim,)
+    if env_id in SCALAR_REWARD_IDS:
+        assert type(reward) is float
+    else:
+        assert reward.shape == (env.unwrapped.reward_dim,)
 
 
 def test_importing_the_envs_does_not_import_pygame_or_agents():

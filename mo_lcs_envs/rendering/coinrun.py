@@ -1,0 +1,248 @@
+"""Drawing for CoinRun: the whole level as an RGB array, a 64x64 agent-centred view, a pygame window.
+
+As for the grid worlds (``rendering/grid.py``), the static part of a level (sky, walls and their
+surfaces, crates, lava, spikes, marker badges) is drawn once into a numpy ``uint8`` array and cached;
+each frame is one array copy plus small numpy blends for the coins still in the level and the agent, at
+its continuous position. pygame is imported lazily and only for the marker letters and the window.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from mo_lcs_envs.envs.coinrun import engine as eng
+
+__all__ = ["CoinRunRenderer"]
+
+RGB = tuple[int, int, int]
+
+CELL_SIZE = 16  # pixels per cell of the full-level frame
+VIEW_CELL_SIZE = 8  # pixels per cell of the 64x64 agent view (8 cells across, as a close-up)
+VIEW_SIZE = 64
+
+SKY_COLOUR: RGB = (190, 222, 246)
+WALL_COLOUR: RGB = (112, 84, 62)  # A, a, b
+SURFACE_COLOUR: RGB = (88, 160, 72)  # the grass strip on top of S cells
+SURFACE_FRACTION = 0.3
+CRATE_COLOUR: RGB = (205, 150, 75)
+CRATE_EDGE_COLOUR: RGB = (140, 92, 40)
+LAVA_COLOUR: RGB = (232, 86, 38)
+LAVA_TOP_COLOUR: RGB = (250, 190, 60)
+SPIKE_COLOUR: RGB = (120, 120, 130)
+COIN_COLOURS: dict[str, RGB] = {"1": (250, 205, 40), "2": (200, 200, 215)}  # gold 1, silver 2
+COIN_EDGE_COLOUR: RGB = (150, 110, 20)
+COIN_RADIUS_FRACTION = 0.34
+AGENT_COLOUR: RGB = (214, 39, 40)  # red, as the agents of the grid renderer
+AGENT_OUTLINE_COLOUR: RGB = (33, 37, 41)
+AGENT_INSET_FRACTION = 0.12  # the drawn body is a little narrower than the collision box
+MARKER_BADGE_COLOUR: RGB = (46, 52, 64)
+MARKER_TEXT_COLOUR: RGB = (236, 239, 244)
+MARKER_BADGE_FRACTION = 0.55  # badge side, as a fraction of the cell, in the cell's top-left corner
+VIEW_PAD = VIEW_SIZE // VIEW_CELL_SIZE  # wall cells drawn around the level for the agent view
+
+
+def _import_pygame() -> Any:
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    import pygame
+
+    return pygame
+
+
+def _disc(size: int, radius: float, colour: RGB, edge: RGB) -> tuple[np.ndarray, np.ndarray]:
+    """(keep, paint) of an outlined disc in a ``size`` square: ``pixel * keep + paint`` draws it."""
+    samples = (np.arange(size * 4) + 0.5) / 4 - size / 2
+    dist = np.hypot(samples[:, None], samples[None, :])
+
+    def cover(r: float) -> np.ndarray:
+        return (dist <= r).reshape(size, 4, size, 4).mean(axis=(1, 3), dtype=np.float32)[..., None]
+
+    outer, inner = cover(radius), cover(max(0.5, radius - max(1.0, size / 12)))
+    paint = (outer - inner) * np.asarray(edge, np.float32) + inner * np.asarray(colour, np.float32)
+    return 1.0 - outer, paint
+
+
+class CoinRunRenderer:
+    """Renders a CoinRun level and the engine's agent and coins.
+
+    Args:
+        rows: the level in the 2018 codes, top row first.
+        markers: ``((row, col), letter)`` badges drawn in the top-left corner of their cells.
+        cell_size: pixels per cell of ``rgb_array``.
+        title: caption of the ``human`` window.
+    """
+
+    def __init__(
+        self,
+        rows: Sequence[str],
+        markers: Sequence[tuple[tuple[int, int], str]] = (),
+        *,
+        cell_size: int = CELL_SIZE,
+        title: str = "CoinRun",
+    ) -> None:
+        if isinstance(cell_size, bool) or not isinstance(cell_size, int) or cell_size < 8:
+            raise ValueError(f"cell_size must be an int >= 8, got {cell_size!r}")
+        self.rows = tuple(rows)
+        self.markers = tuple(markers)
+        self.height, self.width = len(self.rows), len(self.rows[0])
+        self.cell_size = cell_size
+        self.title = title
+        self.shape = (self.height * cell_size, self.width * cell_size, 3)
+        self._static: np.ndarray | None = None
+        self._view_static: np.ndarray | None = None
+        self._sprites: dict[tuple[int, str], tuple[np.ndarray, np.ndarray]] = {}
+        self._window: Any = None
+        self._clock: Any = None
+
+    # ------------------------------------------------------------------ public API
+    def rgb_array(self, engine: eng.CoinRunEngine) -> np.ndarray:
+        """A fresh ``uint8`` frame of the whole level, ``(H * cell_size, W * cell_size, 3)``."""
+        if self._static is None:
+            self._static = self._draw_static(self.rows, self.cell_size, self.markers)
+        frame = self._static.copy()
+        self._draw_dynamic(frame, engine, self.cell_size, 0)
+        return frame
+
+    def agent_view(self, engine: eng.CoinRunEngine) -> np.ndarray:
+        """A 64x64x3 ``uint8`` view centred on the agent (8 cells across; outside the level is wall)."""
+        size, pad = VIEW_CELL_SIZE, VIEW_PAD
+        if self._view_static is None:
+            padded = ["A" * (self.width + 2 * pad)] * pad
+            padded += ["A" * pad + line + "A" * pad for line in self.rows]
+            padded += ["A" * (self.width + 2 * pad)] * pad
+            shifted = tuple(((r + pad, c + pad), ch) for (r, c), ch in self.markers)
+            self._view_static = self._draw_static(tuple(padded), size, shifted, letters=False)
+        x, y = engine.corner()
+        cx = (x + 0.5 + pad) * size
+        cy = (self.height - y - 0.5 + pad) * size
+        left = min(max(round(cx - VIEW_SIZE / 2), 0), self._view_static.shape[1] - VIEW_SIZE)
+        top = min(max(round(cy - VIEW_SIZE / 2), 0), self._view_static.shape[0] - VIEW_SIZE)
+        big = self._view_static[top : top + VIEW_SIZE, left : left + VIEW_SIZE].copy()
+        self._draw_dynamic(big, engine, size, pad, origin=(top, left))
+        return big
+
+    def human(self, engine: eng.CoinRunEngine, fps: int) -> None:
+        frame = self.rgb_array(engine)
+        pygame = _import_pygame()
+        scale = 3
+        if self._window is None or not pygame.display.get_init() or pygame.display.get_surface() is None:
+            pygame.display.init()
+            pygame.display.set_caption(self.title)
+            self._window = pygame.display.set_mode((self.shape[1] * scale, self.shape[0] * scale))
+            self._clock = pygame.time.Clock()
+        surface = pygame.surfarray.make_surface(frame.swapaxes(0, 1))
+        pygame.transform.scale(surface, self._window.get_size(), self._window)
+        pygame.event.pump()
+        pygame.display.flip()
+        self._clock.tick(fps)
+
+    def close(self) -> None:
+        if self._window is None:
+            return
+        _import_pygame().display.quit()
+        self._window = None
+        self._clock = None
+
+    # ------------------------------------------------------------------ drawing
+    def _sprite(self, size: int, kind: str) -> tuple[np.ndarray, np.ndarray]:
+        key = (size, kind)
+        if key not in self._sprites:
+            self._sprites[key] = _disc(
+                size, COIN_RADIUS_FRACTION * size, COIN_COLOURS[kind], COIN_EDGE_COLOUR
+            )
+        return self._sprites[key]
+
+    def _draw_dynamic(
+        self,
+        frame: np.ndarray,
+        engine: eng.CoinRunEngine,
+        size: int,
+        pad: int,
+        origin: tuple[int, int] = (0, 0),
+    ) -> None:
+        top0, left0 = origin
+        fh, fw = frame.shape[:2]
+        for r, c, ch in engine.coins_left():
+            top, left = (r + pad) * size - top0, (c + pad) * size - left0
+            if top < 0 or left < 0 or top + size > fh or left + size > fw:
+                continue
+            keep, paint = self._sprite(size, ch)
+            patch = frame[top : top + size, left : left + size]
+            patch[...] = (patch * keep + paint + 0.5).astype(np.uint8)
+        # the agent: its collision box, slightly inset, outlined
+        x, y = engine.corner()
+        box_h = float(eng.PROCGEN_HEIGHT) if engine.physics == "procgen" else 1.0
+        inset = AGENT_INSET_FRACTION * size
+        x0 = round((x + pad) * size + inset) - left0
+        x1 = round((x + 1 + pad) * size - inset) - left0
+        y0 = round((self.height - y - box_h + pad) * size) - top0
+        y1 = round((self.height - y + pad) * size) - top0
+        x0, x1, y0, y1 = max(x0, 0), min(x1, fw), max(y0, 0), min(y1, fh)
+        if x1 > x0 and y1 > y0:
+            frame[y0:y1, x0:x1] = AGENT_OUTLINE_COLOUR
+            if x1 - x0 > 2 and y1 - y0 > 2:
+                frame[y0 + 1 : y1 - 1, x0 + 1 : x1 - 1] = AGENT_COLOUR
+
+    def _draw_static(
+        self,
+        rows: tuple[str, ...],
+        size: int,
+        markers: Sequence[tuple[tuple[int, int], str]],
+        letters: bool = True,
+    ) -> np.ndarray:
+        h, w = len(rows), len(rows[0])
+        img = np.empty((h * size, w * size, 3), dtype=np.uint8)
+        img[...] = SKY_COLOUR
+        strip = max(1, round(SURFACE_FRACTION * size))
+        edge = max(1, size // 8)
+        for r, line in enumerate(rows):
+            for c, ch in enumerate(line):
+                cell = img[r * size : (r + 1) * size, c * size : (c + 1) * size]
+                if ch in eng.WALL_CHARS:
+                    cell[...] = WALL_COLOUR
+                    if ch == "S":
+                        cell[:strip] = SURFACE_COLOUR
+                elif ch in eng.CRATE_CHARS:
+                    cell[...] = CRATE_EDGE_COLOUR
+                    cell[edge:-edge, edge:-edge] = CRATE_COLOUR
+                    diag = np.arange(size)
+                    cell[diag, diag] = CRATE_EDGE_COLOUR  # the crossed planks of a crate
+                    cell[diag, size - 1 - diag] = CRATE_EDGE_COLOUR
+                elif ch in "^|":
+                    cell[...] = LAVA_COLOUR
+                    if ch == "^":
+                        cell[:strip] = LAVA_TOP_COLOUR
+                elif ch == "P":
+                    for i in range(size // 2):  # a triangle of spikes
+                        cell[size - 1 - i, i : size - i] = SPIKE_COLOUR
+        badge = max(4, round(MARKER_BADGE_FRACTION * size))
+        if markers:
+            texts = self._letters(badge) if letters else {}
+            for (r, c), letter in markers:
+                top, left = r * size, c * size
+                img[top : top + badge, left : left + badge] = MARKER_BADGE_COLOUR
+                if letter in texts:
+                    mask = texts[letter]
+                    region = img[top : top + badge, left : left + badge]
+                    region[mask] = MARKER_TEXT_COLOUR
+        img.setflags(write=False)  # the cache is read-only: frames are copies
+        return img
+
+    def _letters(self, badge: int) -> dict[str, np.ndarray]:
+        """Boolean masks of the marker letters in a ``badge`` square (pygame's default font)."""
+        pygame = _import_pygame()
+        pygame.font.init()
+        font = pygame.font.Font(None, max(8, round(badge * 1.2)))
+        out = {}
+        for letter in {m for _, m in self.markers}:
+            text = font.render(letter, True, (255, 255, 255), (0, 0, 0))
+            alpha = pygame.surfarray.array3d(text).swapaxes(0, 1)[..., 0] > 127
+            mask = np.zeros((badge, badge), dtype=bool)
+            th, tw = min(alpha.shape[0], badge), min(alpha.shape[1], badge)
+            top, left = (badge - th) // 2, (badge - tw) // 2
+            mask[top : top + th, left : left + tw] = alpha[:th, :tw]
+            out[letter] = mask
+        return out

@@ -1,0 +1,302 @@
+"""CoinRun engine fidelity (SPEC §3), written from SPEC's description of the 2018 engine, with hand traces."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from mo_lcs_envs.envs.coinrun import engine as eng
+from mo_lcs_envs.envs.coinrun.env import CoinRun, MOCoinRun
+
+FLAT = (
+    "A........A",
+    "A........A",
+    "A........A",
+    "A........A",
+    "A........A",
+    "A........A",
+    "A........A",
+    "A.......1A",
+    "AAAAAAAAAA",
+)
+
+
+def engine(rows=FLAT, start=(7, 1), **kwargs) -> eng.CoinRunEngine:
+    e = eng.CoinRunEngine(rows, **kwargs)
+    e.reset(*start)
+    return e
+
+
+def f32(v: float) -> float:
+    return float(np.float32(v))
+
+
+def test_holding_jump_never_leaves_the_ground():
+    e = engine()
+    for _ in range(200):
+        e.step(eng.JUMP)
+        assert e.y == 1.0 and e.vy == 0.0
+    assert e.spring == eng.MAX_JUMP
+
+
+def test_jump_then_release_rises_1_5_then_1_3_and_6_4_in_all():
+    e = engine()
+    e.step(eng.JUMP)
+    assert e.spring == 0.375
+    e.step(eng.NOTHING)  # released: the jump fires
+    assert e.y == 2.5 and e.vy == 1.5
+    e.step(eng.NOTHING)
+    assert e.y == pytest.approx(3.8, abs=1e-6) and e.vy == f32(f32(1.5) - f32(0.2))
+    top = max(_heights(e, 20))
+    assert top == pytest.approx(1.0 + 6.4, abs=1e-5)
+
+
+def _heights(e, n):
+    out = []
+    for _ in range(n):
+        e.step(eng.NOTHING)
+        out.append(e.y)
+    return out
+
+
+def test_walking_right_from_rest_gives_vx_0_1_0_18_0_244():
+    e = engine()
+    e.step(eng.NOTHING)  # settle
+    speeds = []
+    for _ in range(3):
+        e.step(eng.RIGHT)
+        speeds.append(e.vx)
+    assert speeds == [f32(0.1), f32(f32(f32(0.8) * f32(0.1)) + f32(0.1)), speeds[2]]
+    assert speeds[2] == pytest.approx(0.244, abs=1e-6)
+    assert all(v == f32(v) for v in speeds)  # float32 state
+
+
+def test_right_jump_from_standstill_rises_vertically():
+    e = engine()
+    for _ in range(4):
+        e.step(eng.RIGHT_JUMP)
+        assert e.vx == 0.0  # charging blocks acceleration
+    e.step(eng.NOTHING)
+    assert e.x == 1.0 and e.y == 2.5
+
+
+CRATES = (
+    "A.......A",
+    "A.......A",
+    "A.......A",
+    "A...#...A",
+    "A1.....1A",
+    "AAAAAAAAA",
+)
+
+
+def test_crates_never_block_sideways():
+    e = engine(CRATES, start=(3, 1))
+    e.y = 2.0  # feet in the crate row, as after a drop
+    e.x = 2.0
+    for _ in range(20):
+        e.step(eng.RIGHT)
+        if e.x > 5:
+            break
+    assert e.x > 5
+
+
+def test_crates_hold_from_above_and_down_drops_through():
+    rows = ("A.......A", "A.......A", "A...#...A", "A.......A", "A.......A", "A1......A", "AAAAAAAAA")
+    e = engine(rows, start=(1, 4))
+    for _ in range(10):
+        e.step(eng.NOTHING)
+    assert e.y == 5.0 and e.vy == 0.0  # standing on the crate (row 2 is y = 4)
+    e.step(eng.DOWN)
+    assert e.y < 5.0
+    for _ in range(10):
+        e.step(eng.NOTHING)
+    assert e.y == 1.0  # fell through to the ground
+
+
+def test_lava_kills():
+    rows = ("A.....A", "A.....A", "A..^..A", "AAAAA1A")
+    e = engine(rows, start=(1, 1))
+    for _ in range(30):
+        e.step(eng.RIGHT)
+        if e.done:
+            break
+    assert e.dead and e.done
+
+
+def test_timeout_truncates_at_exactly_max_engine_steps():
+    env = CoinRun(FLAT, start=(7, 1), sub_actions=(1, 0), max_engine_steps=37)
+    env.reset(seed=0)
+    decisions = 0
+    while True:
+        _, _, terminated, truncated, info = env.step(eng.NOTHING)
+        decisions += 1
+        assert not terminated and decisions <= 37
+        if truncated:
+            break
+    assert decisions == 37 and info["engine_steps"] == 37
+    env = CoinRun(FLAT, start=(7, 1), sub_actions=(4, 5), max_engine_steps=40)
+    env.reset(seed=0)
+    steps = [env.step(0)[-1]["engine_steps"] for _ in range(5)]
+    assert steps == [9, 18, 27, 36, 40]
+
+
+def test_procgen_jumps_immediately_and_rejumps_while_held():
+    e = engine(physics="procgen")
+    y0 = e.y
+    e.step(eng.JUMP)
+    assert e.y > y0 and e.vy > 0
+    landed_and_left = 0
+    was_low = False
+    for _ in range(60):
+        e.step(eng.JUMP)
+        if abs(e.y - y0) < 1e-4:
+            was_low = True
+        elif was_low and e.y > y0:
+            landed_and_left += 1
+            was_low = False
+    assert landed_and_left >= 2
+
+
+def test_jump_noise_uses_np_random_only():
+    a = CoinRun("env1", jump_noise="thesis")
+    b = CoinRun("env1", jump_noise="thesis")
+    a.reset(seed=5)
+    b.reset(seed=5)
+    ra = [a.step(3)[-1]["agent_state"] for _ in range(5)]
+    rb = [b.step(3)[-1]["agent_state"] for _ in range(5)]
+    assert ra == rb
+    plain = CoinRun("env1")
+    plain.reset(seed=5)
+    assert ra != [plain.step(3)[-1]["agent_state"] for _ in range(5)]
+
+
+@pytest.mark.parametrize(("level", "expected"), [("env1", 7), ("env5", 6)])
+def test_default_sub_actions_give_6_or_7_decisions(level, expected):
+    """Thesis §5.4.2: the shortest solution is 6-7 main steps; BFS over decisions finds it."""
+    assert CoinRun(level).sub_actions == (4, 5)
+    assert CoinRun(level).shortest_decisions(horizon=12) == expected
+
+
+def test_4_5_is_the_only_split_of_9_giving_6_or_7_in_both():
+    good = []
+    for n1 in range(1, 9):
+        counts = [
+            CoinRun(lvl, sub_actions=(n1, 9 - n1)).shortest_decisions(horizon=10) for lvl in ("env1", "env5")
+        ]
+        if all(c in (6, 7) for c in counts):
+            good.append(n1)
+    assert good == [4]
+
+
+@pytest.mark.parametrize("env_id", ["MOCoinRunStepVsReward-Env1-v0", "MOCoinRunStepVsReward-Env5-v0"])
+def test_step_vs_reward_front_is_the_thesis_two_points(env_id):
+    front = gym.make(env_id).unwrapped.pareto_front(1.0)
+    assert front.shape == (2, 2)
+    (v0, t0), (v1, t1) = front
+    assert (v0, t0) == (30.0, -1.0)  # coin 2 in 1 decision
+    assert v1 == 60.0 and -t1 in (6, 7)  # coin 1 in "about 6" decisions
+
+
+def test_front_with_discount():
+    env = gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped
+    front = env.pareto_front(0.9)
+    assert front[0].tolist() == pytest.approx([30.0, -1.0])
+    assert front[1].tolist() == pytest.approx([60.0 * 0.9**5, -(1 - 0.9**6) / 0.1])
+
+
+@pytest.mark.parametrize("env_id", ["MOCoinRunJumpLeft-Env1-v0", "MOCoinRunJumpLeft-Env5-v0"])
+def test_jump_left_front(env_id):
+    front = gym.make(env_id).unwrapped.pareto_front(1.0)
+    assert len(front) >= 1 and front[-1][0] == 60.0
+
+
+def test_action_bias_has_no_front():
+    with pytest.raises(ValueError, match="pareto_front"):
+        gym.make("MOCoinRun-Env1-v0").unwrapped.pareto_front()
+
+
+def test_neighbors_is_24_bits_in_env1_env5_and_shared_by_pairs():
+    import mo_lcs_envs
+
+    for a, b in mo_lcs_envs.GENERALIZATION_PAIRS:
+        assert gym.make(a).observation_space == gym.make(b).observation_space
+    assert gym.make("CoinRun-Env1-v0").observation_space.n == 24
+    assert gym.make("MOCoinRunStepVsReward-Env1-v0").observation_space.n == 32
+
+
+def test_markers_change_only_the_view():
+    with_m, without = CoinRun("env1"), CoinRun("env1", markers=False)
+    with_m.reset(seed=0)
+    without.reset(seed=0)
+    for a in [1, 4, 0, 4, 1, 4, 1, 0]:
+        sa, sb = with_m.step(a), without.step(a)
+        assert sa[-1] == sb[-1]
+    assert with_m.observed_layout[6][6] == "N" and with_m.layout[6][6] == "%"
+
+
+def test_info_keys_and_start_option():
+    env = gym.make("MOCoinRun-Env1-v0")
+    _, info = env.reset(seed=0, options={"start": (5, 3)})
+    assert set(info) >= {"agent_state", "engine_steps", "cell", "coins_collected"}
+    assert info["cell"] == (5, 3) and info["agent_state"] == (3.0, 5.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="free"):
+        env.reset(options={"start": (10, 1)})
+
+
+@pytest.mark.parametrize(
+    ("level", "start", "match"),
+    [
+        (["A..A", "A.1AA", "AAAA"], (0, 1), "ragged"),
+        (["A..A", "A.1X", "AAAA"], (0, 1), "unknown"),
+        (["...A", "A.1A", "AAAA"], (0, 1), "border"),
+        (["A..A", "A.1A", "AAAA"], (2, 1), "free"),
+        (["A..A", "A..A", "AAAA"], (0, 1), "no coin"),
+        (["A.AA1A", "A.AA.A", "AAAAAA"], (1, 1), "reachable"),
+    ],
+)
+def test_bad_levels_raise_value_error(level, start, match):
+    with pytest.raises(ValueError, match=match):
+        CoinRun(level, start=start)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"sub_actions": (0, 9)},
+        {"sub_actions": (4,)},
+        {"max_engine_steps": 0},
+        {"physics": "box2d"},
+        {"jump_noise": "gaussian"},
+        {"obs_mode": "pixels"},
+        {"level": "env9"},
+        {"markers": "yes"},
+    ],
+)
+def test_bad_kwargs_raise_value_error(kwargs):
+    with pytest.raises(ValueError):
+        CoinRun(**kwargs)
+    with pytest.raises(ValueError):
+        MOCoinRun(task="nope")
+
+
+def test_invalid_actions_raise():
+    env = gym.make("CoinRun-Env1-v0")
+    env.reset(seed=0)
+    for bad in (7, -1, 2.5, True, "1"):
+        with pytest.raises(gym.error.InvalidAction):
+            env.step(bad)
+    env.step(np.int64(3))
+
+
+@pytest.mark.parametrize("mode", ["chars", "state", "rgb"])
+def test_other_observation_modes(mode):
+    env = gym.make("MOCoinRun-Env5-v0", obs_mode=mode)
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    for a in [4, 1, 4, 4, 1]:
+        obs = env.step(a)[0]
+        assert env.observation_space.contains(obs)
+    if mode == "rgb":
+        assert obs.shape == (64, 64, 3)

@@ -1,0 +1,44 @@
+"""Property-based fuzzing of CoinRun: any action sequence keeps the agent inside the level, finite, and
+every reward inside ``reward_space`` (SPEC §1, §3)."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import mo_lcs_envs
+
+IDS = [i for i in mo_lcs_envs.ENV_IDS if "CoinRun" in i]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    env_id=st.sampled_from(IDS),
+    physics=st.sampled_from(["coinrun2018", "procgen"]),
+    n1=st.integers(1, 5),
+    n2=st.integers(0, 4),
+    actions=st.lists(st.integers(0, 6), min_size=1, max_size=60),
+    noise=st.booleans(),
+)
+def test_any_action_sequence_stays_inside_and_rewards_in_bounds(env_id, physics, n1, n2, actions, noise):
+    env = gym.make(env_id, physics=physics, sub_actions=(n1, n2), jump_noise="thesis" if noise else None)
+    base = env.unwrapped
+    env.reset(seed=0)
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        assert env.observation_space.contains(obs)
+        r = np.atleast_1d(np.asarray(reward, dtype=np.float32))
+        assert base.reward_space.contains(r), (reward, base.reward_space)
+        x, y, vx, vy = info["agent_state"]
+        assert all(math.isfinite(v) for v in (x, y, vx, vy))
+        assert 0.0 <= x <= base.n_cols and 0.0 <= y <= base.n_rows
+        assert abs(vx) <= 0.5 and abs(vy) <= 1.5
+        row, col = info["cell"]
+        assert 0 <= row < base.n_rows and 0 <= col < base.n_cols
+        assert base.layout[row][col] not in "ASab"  # never inside a wall
+        if terminated or truncated:
+            env.reset()
