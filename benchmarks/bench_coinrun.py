@@ -4,8 +4,9 @@
 
 Prints (1) the bare engine (``CoinRunEngine.step``), (2) the env at ``sub_actions=(1, 0)`` (one engine
 step per ``env.step``, observation and info included), (3) ``rgb_array`` frames/s and the ratio of
-(step + render) to step cost. Target (issue 3): >= 100k engine steps/s; procgen's compiled CoinRun does
-12-16k steps/s with its rendering on the same 2-core machine.
+(step + render) to step cost, for a raw engine step and for the env's default step (one decision of
+9 engine steps). Targets (issue 3): >= 100k engine steps/s; rendering adds no more than 2x to the step
+cost. procgen's compiled CoinRun does 12-16k steps/s with its rendering on the same 2-core machine.
 """
 
 from __future__ import annotations
@@ -67,6 +68,21 @@ def main() -> None:
     render_cost = both - step_cost
     shape = env.render().shape
     print(f"rgb_array {shape}: {1 / render_cost:10,.0f} frames/s; step+render = {both / step_cost:.2f}x step")
+
+    # The env's own step is one decision: sub_actions (4, 5) = 9 engine steps (SPEC §3).
+    decision = CoinRun("env1")
+    decision.reset(seed=SEED)
+    n = N // 40
+    t = time.perf_counter()
+    for a in actions[:n]:
+        _, _, terminated, truncated, _ = decision.step(a)
+        if terminated or truncated:
+            decision.reset()
+    decision_cost = (time.perf_counter() - t) / n
+    print(
+        f"env default sub_actions={decision.sub_actions}: {1 / decision_cost:10,.0f} decisions/s; "
+        f"step+render = {(decision_cost + render_cost) / decision_cost:.2f}x step (target <= 2x)"
+    )
 
 
 if __name__ == "__main__":

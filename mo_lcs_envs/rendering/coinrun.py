@@ -94,6 +94,8 @@ class CoinRunRenderer:
         self._static: np.ndarray | None = None
         self._view_static: np.ndarray | None = None
         self._sprites: dict[tuple[int, str], tuple[np.ndarray, np.ndarray]] = {}
+        self._with_coins: np.ndarray | None = None
+        self._coins_key: bytes | None = None
         self._window: Any = None
         self._clock: Any = None
 
@@ -102,8 +104,15 @@ class CoinRunRenderer:
         """A fresh ``uint8`` frame of the whole level, ``(H * cell_size, W * cell_size, 3)``."""
         if self._static is None:
             self._static = self._draw_static(self.rows, self.cell_size, self.markers)
-        frame = self._static.copy()
-        self._draw_dynamic(frame, engine, self.cell_size, 0)
+        # The coins change only when one is collected: cache the level with its coins drawn, so that a
+        # frame is one copy and the agent's rectangle.
+        coins = engine.coin_state()
+        if self._with_coins is None or self._coins_key != coins:
+            self._with_coins = self._static.copy()
+            self._draw_coins(self._with_coins, engine, self.cell_size, 0)
+            self._coins_key = coins
+        frame = self._with_coins.copy()
+        self._draw_agent(frame, engine, self.cell_size, 0)
         return frame
 
     def agent_view(self, engine: eng.CoinRunEngine) -> np.ndarray:
@@ -163,6 +172,17 @@ class CoinRunRenderer:
         pad: int,
         origin: tuple[int, int] = (0, 0),
     ) -> None:
+        self._draw_coins(frame, engine, size, pad, origin)
+        self._draw_agent(frame, engine, size, pad, origin)
+
+    def _draw_coins(
+        self,
+        frame: np.ndarray,
+        engine: eng.CoinRunEngine,
+        size: int,
+        pad: int,
+        origin: tuple[int, int] = (0, 0),
+    ) -> None:
         top0, left0 = origin
         fh, fw = frame.shape[:2]
         for r, c, ch in engine.coins_left():
@@ -172,7 +192,18 @@ class CoinRunRenderer:
             keep, paint = self._sprite(size, ch)
             patch = frame[top : top + size, left : left + size]
             patch[...] = (patch * keep + paint + 0.5).astype(np.uint8)
-        # the agent: its collision box, slightly inset, outlined
+
+    def _draw_agent(
+        self,
+        frame: np.ndarray,
+        engine: eng.CoinRunEngine,
+        size: int,
+        pad: int,
+        origin: tuple[int, int] = (0, 0),
+    ) -> None:
+        """The agent: its collision box, slightly inset, outlined."""
+        top0, left0 = origin
+        fh, fw = frame.shape[:2]
         x, y = engine.corner()
         box_h = float(eng.PROCGEN_HEIGHT) if engine.physics == "procgen" else 1.0
         inset = AGENT_INSET_FRACTION * size

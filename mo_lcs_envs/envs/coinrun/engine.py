@@ -166,6 +166,10 @@ class CoinRunEngine:
         x, y = self.corner()
         return self.height - 1 - math.floor(y + 0.5), math.floor(x + 0.5)
 
+    def coin_state(self) -> bytes:
+        """A cheap snapshot of which coins are left (changes only when one is collected)."""
+        return bytes(self._coin)
+
     def coins_left(self) -> list[tuple[int, int, str]]:
         """The coins still in the level, as ``(row, col, char)``."""
         out = []
