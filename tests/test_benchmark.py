@@ -191,13 +191,23 @@ def test_list_experiments_render(tmp_path, capsys):
     assert (tmp_path / "r.gif").is_file()
 
 
-def test_reproduce_says_which_agent_is_missing(capsys):
-    from mo_lcs_envs.benchmark import is_available
+def test_reproduce_says_which_agent_is_missing(capsys, monkeypatch):
+    from mo_lcs_envs.benchmark import agents_registry, thesis
 
-    if is_available("pareto-xcs"):
-        pytest.skip("ParetoXCS has landed")
-    assert main(["reproduce", "ch3-maze4-pareto-xcs-a2-core"]) == 2
-    assert "needs agent 'pareto-xcs'" in capsys.readouterr().err
+    monkeypatch.setitem(
+        agents_registry._REGISTRY,
+        "future-agent",
+        agents_registry.AgentEntry("future-agent", "lands later", target="agents:NoSuchAgentYet"),
+    )
+    monkeypatch.setitem(
+        thesis.EXPERIMENTS, "future", Experiment(env_id="MOMaze4-v0", agent="future-agent", name="future")
+    )
+    assert main(["reproduce", "future"]) == 2
+    assert "needs agent 'future-agent', which is not available yet" in capsys.readouterr().err
+    assert main(["experiments"]) == 0
+    assert "future  " in capsys.readouterr().out  # listed, with the agent it still needs
+    with pytest.raises(UnknownAgent, match="not available yet"):
+        make_agent("future-agent", None, 0)
 
 
 def test_unknown_agent_and_config_errors(tmp_path):
