@@ -9,6 +9,7 @@ package never imports :mod:`mo_lcs_envs`. Hot loops run compiled with numba when
 from agents.config import MOXCSConfig, XCSConfig
 from agents.lcs.agent import History
 from agents.moxcs import MOXCS
+from agents.pareto_xcs import ParetoXCS, ParetoXCSConfig
 from agents.pql import ParetoQLearning, ParetoQLearningConfig
 from agents.q_learning import QLearning, QLearningConfig
 from agents.xcs import XCS
@@ -20,6 +21,8 @@ __all__ = [
     "MOXCSConfig",
     "ParetoQLearning",
     "ParetoQLearningConfig",
+    "ParetoXCS",
+    "ParetoXCSConfig",
     "QLearning",
     "QLearningConfig",
     "XCSConfig",

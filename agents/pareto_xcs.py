@@ -1,0 +1,367 @@
+"""ParetoXCS: the thesis' MO-XCS, XCS with Pareto sets of payoff vectors (thesis chapter 3, §3.2).
+
+A thin layer over :mod:`agents.lcs`: the core's covering, matching, GA, deletion, subsumption and
+numerosity, with the chapter-3 data per classifier in a side table (``agents.lcs.pareto_core``):
+
+- eq 3.2  ``cl.R <- cl.R + (r - cl.R) / n``: the average immediate reward vector;
+- eq 3.3  ``cl.ND <- ND(U cl'.P)`` over the high-fitness classifiers ``cl'`` of the next match set
+  (per action, the one of the highest fitness), kept in a history ``cl.H`` of such sets, each with its
+  own average error (the error control of §3.2.1);
+- eq 3.1  ``cl.P = cl.R (+) gamma cl.ND`` with the history's most accurate set;
+- eq 3.4  ``cl.OP = r (+) gamma ND(U cl'.P)``, the observed prediction;
+- eq 3.5  ``cl.eps <- cl.eps + beta (||cl.P, cl.OP|| - cl.eps)`` with the set distance of
+  ``config.distance`` (:mod:`agents.lcs.pareto_sets` states the four definitions);
+- eq 3.6  ``PA(s, a)``: the prediction of the action's most accurate classifier; the most promising
+  action by A1 (most non-dominated vectors) or A2 (largest hypervolume), epsilon-greedy when exploring;
+- §3.2.3  the front is built afterwards by weighted tracing: ``act(obs, weights)`` takes the action whose
+  ``PA(s, a)`` holds the vector best for ``weights``; ``predict_front`` and ``track`` serve any point.
+
+See ``docs/agents/pareto_xcs.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from agents.config import SELECTIONS
+from agents.lcs.agent import History, LCSAgent
+from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
+from agents.lcs.pareto_sets import DISTANCES, non_dominated
+from agents.lcs.tables import Explanation, RuleTable
+
+__all__ = ["ParetoXCS", "ParetoXCSConfig"]
+
+ACTION_SELECTIONS = ("A1", "A2")
+
+
+@dataclass(frozen=True)
+class ParetoXCSConfig:
+    """Parameters of :class:`agents.ParetoXCS` (thesis chapter 3; the XCS ones as Butz & Wilson)."""
+
+    distance: str = "core"
+    """`||cl.P, cl.OP||` of eq 3.5: `"single"`-link, `"complete"`-link, `"core"` or `"jaccard"` (§3.2.1)."""
+    selection: str = "A2"
+    """§3.2.2's most promising action: `"A1"` most non-dominated vectors, `"A2"` largest hypervolume."""
+    n: int = 6000
+    """`N`: the bound on the population's sum of numerosities (micro-classifiers)."""
+    beta: float = 0.2
+    """`beta`: learning rate of eq 3.5's error, the history sets' errors, action-set size and fitness."""
+    alpha: float = 0.1
+    """`alpha`: accuracy fall-off, `kappa = alpha (eps / eps_0) ** -nu` above `eps_0`."""
+    epsilon_0: float = 0.05
+    """`epsilon_0`: error below which a classifier is accurate, on the set distance of normalised payoffs
+    (each objective divided by the range of the payoffs seen)."""
+    nu: float = 5.0
+    """`nu`: exponent of the accuracy function."""
+    gamma: float = 0.9
+    """`gamma`: the discount of eq 3.1 and 3.4."""
+    theta_ga: int = 500
+    """`theta_GA`: the GA runs in an action set whose mean time since its last GA exceeds this."""
+    chi: float = 0.8
+    """`chi`: probability of two-point crossover in the GA (the child's `cl.R` is then the parents' mean)."""
+    mu: float = 0.001
+    """`mu`: probability of mutating each condition gene, and the action, of a child."""
+    theta_del: int = 200
+    """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
+    delta: float = 0.1
+    """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
+    theta_sub: int = 20
+    """`theta_sub`: experience a classifier needs before it may subsume others."""
+    p_hash: float = 0.33
+    """`P_#`: probability of a don't-care '#' per bit when covering."""
+    p_i: float = 0.0
+    """`p_I`: the initial `cl.R` (every objective) of a covering classifier."""
+    epsilon_i: float = 0.0
+    """`epsilon_I`: initial error of a covering classifier."""
+    f_i: float = 0.01
+    """`F_I`: initial fitness of a covering classifier."""
+    p_explore: float = 0.5
+    """`epsilon` of §3.2.2's epsilon-greedy exploration (`p_explr`): the probability of a random action
+    at each step of an explore problem, else the A1/A2 choice."""
+    theta_mna: int | None = None
+    """`theta_mna`: minimum number of actions in a match set before covering; None = every action."""
+    do_ga_subsumption: bool = False
+    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent."""
+    do_action_set_subsumption: bool = False
+    """`doActionSetSubsumption`: the most general accurate classifier of an action set absorbs the more
+    specific ones."""
+    ga_selection: str = "roulette"
+    """Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"`."""
+    tau: float = 0.4
+    """`tau`: tournament size as a fraction of the action set's micro-classifiers."""
+    s_0: int = 1
+    """`s_0` (§4.2.2): for interval conditions, the largest covering spread and mutation step."""
+    history_size: int | None = 32
+    """`|cl.H|`: the most next-step sets a classifier's history keeps (§3.2.1 keeps all: None); a full
+    history drops its least accurate set."""
+    tolerance: float = 1e-6
+    """Two payoff vectors are the same (history, Jaccard) when each objective differs by at most this
+    share of its payoff range."""
+    explore_exploit: bool = False
+    """Alternate each explore problem with an exploit (test) problem (A1/A2 greedy, no learning)."""
+
+    def __post_init__(self) -> None:
+        core_config(self)  # the XCS fields, validated by XCSConfig
+        checks = (
+            ("distance", self.distance in DISTANCES),
+            ("selection", self.selection in ACTION_SELECTIONS),
+            ("ga_selection", self.ga_selection in SELECTIONS),
+            ("history_size", self.history_size is None or (int(self.history_size) >= 1)),
+            ("tolerance", self.tolerance >= 0.0),
+        )
+        for name, ok in checks:
+            if not ok:
+                raise ValueError(f"ParetoXCSConfig.{name} is out of range: {getattr(self, name)!r}")
+
+    def replace(self, **changes: Any) -> ParetoXCSConfig:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    @classmethod
+    def thesis_maze(cls, **changes: Any) -> ParetoXCSConfig:
+        """Thesis §3.4 (bi-objective Maze4/5/6): N = 6000, chi = 0.8, mu = 0.001, eps_0 = 0.05,
+        theta_del = 200, theta_sub = 20, GA subsumption off, theta_GA = 500; the rest "as recommended in
+        [14]" (Butz & Wilson: beta 0.2, alpha 0.1, nu 5, delta 0.1, roulette selection), gamma 0.9.
+        Unstated, chosen here: the exploration rate 0.5 (the thesis' XCS value, §5.4.1) and P_# = 0
+        (covering specific conditions: §4.1 notes that MO-XCS's tracing "removed the generalization
+        capability of XCS", and with mu = 0.001 and theta_GA = 500 nothing could specialise an
+        over-general covering classifier; see docs/agents/pareto_xcs.md). ``changes`` sets the distance
+        and selection, e.g. ``thesis_maze(distance="core", selection="A2")``."""
+        base = cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
+                   do_ga_subsumption=False, theta_ga=500, beta=0.2, alpha=0.1, nu=5.0, p_hash=0.0,
+                   delta=0.1, ga_selection="roulette", gamma=0.9, p_explore=0.5)  # fmt: skip
+        return base.replace(**changes) if changes else base
+
+
+class ParetoXCS(LCSAgent):
+    """MO-XCS for a vector-reward Gymnasium env with a ``Discrete`` action space; see the module docstring.
+
+    Args:
+        observation_space: ``MultiBinary`` or binary ``Box`` (ternary conditions), ``MultiDiscrete``,
+            integer ``Box`` or ``Discrete`` (interval conditions); anything else is a ``TypeError``.
+        action_space: ``Discrete``.
+        reward_dim: the number of objectives ``m``.
+        config: a :class:`ParetoXCSConfig` (defaults if omitted).
+        seed: seeds the agent's one ``np.random.Generator``.
+        action_names: names shown by ``rules()``/``explain()`` (else read from the env if it has them).
+    """
+
+    config_class = ParetoXCSConfig
+    kind = "pareto-xcs"
+    core_class = ParetoClassifierSystem
+    core: ParetoClassifierSystem
+
+    def __init__(
+        self,
+        observation_space: Any,
+        action_space: Any,
+        reward_dim: int = 2,
+        config: ParetoXCSConfig | None = None,
+        seed: int | None = None,
+        action_names: Any = None,
+    ) -> None:
+        if not (isinstance(reward_dim, int | np.integer) and reward_dim >= 1):
+            raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
+        super().__init__(
+            observation_space,
+            action_space,
+            reward_dim=int(reward_dim),
+            config=config,
+            seed=seed,
+            action_names=action_names,
+        )
+
+    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
+        # One "weight": learning does not depend on weights (§3.2.3); the core's niches are the actions.
+        return np.full((1, self.reward_dim), 1.0 / self.reward_dim), np.zeros((1, 1), dtype=np.int64)
+
+    def _normalisation(self) -> dict[str, bool]:
+        return {"normalise": False, "normalise_errors": False}  # the distances are normalised already
+
+    def learn(self, env: Any, n_problems: int, callback: Any = None, progress: bool = False) -> History:
+        """Run ``n_problems`` explore problems; see :meth:`agents.lcs.agent.LCSAgent.learn`."""
+        return super().learn(env, n_problems, callback=callback, progress=progress)
+
+    # ------------------------------------------------------------------------------ prediction
+    def prediction_sets(self, obs: Any) -> dict[int, np.ndarray]:
+        """``PA(s, a)`` (eq 3.6) in ``obs``: ``{action: (m, reward_dim) non-dominated vectors}`` for
+        every action some matching classifier advocates."""
+        _raw, x = self.core.encode(obs)
+        idx = self.core.match(x)
+        return self.core.prediction_sets(idx) if idx.size else {}
+
+    def _check(self, vector: Any, name: str) -> np.ndarray:
+        v = np.asarray(vector, dtype=np.float64).reshape(-1)
+        if v.size != self.reward_dim:
+            raise ValueError(f"{name} must have {self.reward_dim} entries, got {vector!r}")
+        return v
+
+    def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+        sets = self.prediction_sets(obs)
+        if not sets:
+            return np.zeros(0, dtype=np.int64), np.zeros((0, self.reward_dim))
+        actions = np.concatenate([np.full(s.shape[0], a) for a, s in sets.items()])
+        return actions, np.concatenate(list(sets.values()))
+
+    def act(self, obs: Any, weights: Any = None) -> int:
+        """§3.2.3's weighted tracing: the action whose ``PA(s, a)`` holds the vector of the largest
+        ``weights . q``; without ``weights``, the A1/A2 choice of ``config.selection``."""
+        if weights is None:
+            sets = self.prediction_sets(obs)
+            return self.core.greedy(sets, random_ties=False) if sets else 0
+        w = self._check(weights, "weights")
+        actions, vectors = self._candidates(obs)
+        if actions.size == 0:
+            return 0
+        return int(actions[int(np.argmax(vectors @ w))])
+
+    def predict_front(self, obs: Any) -> np.ndarray:
+        """``ND(U_a PA(s, a))``: the predicted non-dominated returns in ``obs``, ``(k, reward_dim)``,
+        in lexicographic order (every objective maximised)."""
+        return non_dominated(self._candidates(obs)[1])
+
+    def track(self, obs: Any, target: Any) -> int:
+        """The action whose ``PA(s, a)`` holds the vector nearest to ``target`` (Euclidean).
+
+        To follow the policy of a front point ``J`` from ``obs``: ``track(obs, J)``, step, and go on with
+        ``target = (target - reward) / gamma``: the next state's set holds that vector exactly when the
+        predictions are exact (eq 3.1)."""
+        goal = self._check(target, "target")
+        actions, vectors = self._candidates(obs)
+        if actions.size == 0:
+            return 0
+        return int(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
+
+    def front_weights(self, obs: Any, resolution: int = 101) -> list[tuple[np.ndarray, np.ndarray | None]]:
+        """§3.2.3's construction: for each vector of ``predict_front(obs)`` a weight vector (from an even
+        grid of ``resolution`` bi-objective weights) for which it is the best predicted return, or
+        None when no such weight exists (a point in a concave part of the front: use ``track``)."""
+        front = self.predict_front(obs)
+        _, vectors = self._candidates(obs)
+        if self.reward_dim == 2:
+            first = np.linspace(0.0, 1.0, resolution)
+            grid = np.stack([first, 1.0 - first], axis=1)
+        else:
+            grid = np.eye(self.reward_dim)
+        values = vectors @ grid.T
+        out: list[tuple[np.ndarray, np.ndarray | None]] = []
+        for q in front:
+            margin = q @ grid.T - values.max(axis=0)
+            ok = np.flatnonzero(margin >= -1e-12)
+            out.append((q, grid[ok[len(ok) // 2]].copy() if ok.size else None))
+        return out
+
+    # ------------------------------------------------------------------------------ explaining
+    def _table(self, slots: np.ndarray, sort: str) -> RuleTable:
+        pop, core = self.core.pop, self.core
+        keys = {
+            "numerosity": (-pop.fit[slots, 0], -pop.num[slots]),
+            "fitness": (-pop.num[slots], -pop.fit[slots, 0]),
+            "experience": (-pop.fit[slots, 0], -pop.exp[slots]),
+            "id": (slots,),
+        }
+        if sort not in keys:
+            raise ValueError(f"sort must be one of {sorted(keys)}, got {sort!r}")
+        order = slots[np.lexsort(keys[sort])]
+        columns = ("id", "condition", "action", "reward", "prediction", "error", "fitness", "numerosity",
+                   "experience", "history")  # fmt: skip
+        rows = []
+        for s in order:
+            rule: Rule = core.rule(int(s))
+            rows.append(
+                {
+                    "id": int(s),
+                    "condition": core.rep.text(pop.cond_a[s], pop.cond_b[s]),
+                    "action": self.action_names[int(pop.action[s])],
+                    "reward": pop.p[s].copy(),
+                    "prediction": rule.pred.copy(),
+                    "error": float(pop.eps[s, 0]),
+                    "fitness": float(pop.fit[s, 0]),
+                    "numerosity": int(pop.num[s]),
+                    "experience": int(pop.exp[s]),
+                    "history": len(rule.nd),
+                }
+            )
+        return RuleTable(columns, tuple(rows))
+
+    def explain(self, obs: Any, weights: Any = None) -> Explanation:
+        """The rules matching ``obs``; per action the vector of ``PA(s, a)`` best for ``weights`` (equal
+        weights if None) and the score that chose the action (A1/A2 without weights, ``w . q`` with)."""
+        _raw, x = self.core.encode(obs)
+        idx = self.core.match(x)
+        sets = self.core.prediction_sets(idx) if idx.size else {}
+        w = np.full(self.reward_dim, 1.0 / self.reward_dim) if weights is None else self._check(weights, "w")
+        n_a = int(self.action_space.n)
+        pa = np.full((1, n_a, self.reward_dim), np.nan)
+        scores = np.full((1, n_a), np.nan)
+        a_scores = self.core.scores(sets)
+        for a, s in sets.items():
+            best = s[int(np.argmax(s @ w))]
+            pa[0, a] = best
+            scores[0, a] = a_scores[a] if weights is None else float(best @ w)
+        action = self.act(obs, weights)
+        how = f"{self.config.selection} choice" if weights is None else f"weights {np.round(w, 4).tolist()}"
+        lines = [f"{self.action_names[a]}: {np.round(s, 4).tolist()}" for a, s in sets.items()]
+        raw, _ = self.core.encode(obs)
+        text = "".join(str(int(v)) for v in raw) if self.core.rep.kind == "ternary" else str(raw.tolist())
+        return Explanation(
+            observation=text,
+            rules=self._table(idx, "numerosity"),
+            action_names=self.action_names,
+            weights=w[None, :],
+            prediction_array=pa,
+            scores=scores,
+            action=action,
+            note=f"{how}; PA(s, a) sets: " + "; ".join(lines),
+        )
+
+    def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
+        return self.act(obs, weights), ""
+
+    # ------------------------------------------------------------------------------ persistence
+    def _save_extra(self) -> dict[str, np.ndarray]:
+        """The side table, flattened: per history set its owner's uid, error, count and size, the
+        vectors stacked; per classifier its most accurate set (the predictions are recomputed)."""
+        uids, err, cnt, size, vecs, owners, best = [], [], [], [], [], [], []
+        for uid, rule in self.core.table.items():
+            owners.append(uid)
+            best.append(rule.best)
+            for j, nd in enumerate(rule.nd):
+                uids.append(uid)
+                err.append(rule.err[j])
+                cnt.append(rule.cnt[j])
+                size.append(nd.shape[0])
+                vecs.append(nd)
+        k = self.reward_dim
+        return {
+            "owner": np.array(owners, dtype=np.int64),
+            "best": np.array(best, dtype=np.int64),
+            "set_uid": np.array(uids, dtype=np.int64),
+            "set_err": np.array(err, dtype=np.float64),
+            "set_cnt": np.array(cnt, dtype=np.int64),
+            "set_size": np.array(size, dtype=np.int64),
+            "set_vectors": np.concatenate(vecs) if vecs else np.zeros((0, k)),
+            "seen_uid": np.array([self.core._seen_uid], dtype=np.int64),
+        }
+
+    def _load_extra(self, arrays: dict[str, np.ndarray]) -> None:
+        core, pop = self.core, self.core.pop
+        slot_of = {int(u): int(s) for s, u in zip(pop.active(), pop.uid[pop.active()], strict=True)}
+        core.table = {}
+        for uid, best in zip(arrays["owner"].tolist(), arrays["best"].tolist(), strict=True):
+            core.table[uid] = Rule(np.zeros((1, self.reward_dim)), best=best)
+        start = 0
+        for j, uid in enumerate(arrays["set_uid"].tolist()):
+            size = int(arrays["set_size"][j])
+            rule = core.table[uid]
+            rule.nd.append(arrays["set_vectors"][start : start + size].copy())
+            rule.err.append(float(arrays["set_err"][j]))
+            rule.cnt.append(int(arrays["set_cnt"][j]))
+            start += size
+        for uid, rule in core.table.items():
+            core.refresh(slot_of[uid], rule)
+        core._seen_uid = int(arrays["seen_uid"][0])
