@@ -79,16 +79,17 @@ def test_no_id_collides_with_mo_gymnasium():
     assert not ours & theirs
 
 
-def test_make_with_module_prefix_needs_no_import():
+@pytest.mark.parametrize(("env_id", "cls"), [("MOMaze4-v0", "MOMaze"), ("MOCoinRun-Env1-v0", "MOCoinRun")])
+def test_make_with_module_prefix_needs_no_import(env_id, cls):
     code = (
         "import sys, gymnasium as gym\n"
         "assert 'mo_lcs_envs' not in sys.modules\n"
-        "env = gym.make('mo_lcs_envs:MOMaze4-v0'); env.reset(seed=0)\n"
+        f"env = gym.make('mo_lcs_envs:{env_id}'); env.reset(seed=0)\n"
         "print(type(env.unwrapped).__name__)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "MOMaze"
+    assert out.stdout.strip() == cls
 
 
 @pytest.mark.parametrize("env_id", sorted(SPEC_IDS))
