@@ -17,11 +17,12 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.error import InvalidAction, ResetNeeded
+from gymnasium.error import ResetNeeded
 
 from mo_lcs_envs.core import observations
 from mo_lcs_envs.core.cells import SYMBOL_CODES, Cell
 from mo_lcs_envs.core.pareto import check_gamma, convex_coverage_set, front_from_distances
+from mo_lcs_envs.core.validation import check_action, check_cell
 
 Position = tuple[int, int]
 
@@ -355,25 +356,10 @@ class GridWorld(gym.Env):
         return self._distance_cache
 
     def _checked_action(self, action: Any) -> int:
-        if isinstance(action, np.integer) and 0 <= action < self._n_actions:  # what argmax returns
-            return int(action)
-        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
-            raise InvalidAction(
-                f"action {action!r} of type {type(action).__name__} is not in {self.action_space}: "
-                f"pass an integer in [0, {self._n_actions}) ({', '.join(self.action_names)})"
-            )
-        return int(action)
+        return check_action(action, self.action_space, self.action_names)
 
     def _checked_cell(self, cell: Any, name: str) -> Position:
-        try:
-            r, c = (int(v) for v in np.asarray(cell, dtype=np.int64).reshape(2))
-            if not np.array_equal(np.asarray(cell, dtype=np.float64).reshape(2), [r, c]):
-                raise ValueError
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
-        if not (0 <= r < self.n_rows and 0 <= c < self.n_cols):
-            raise ValueError(f"{name} {(r, c)} is outside the {self.n_rows}x{self.n_cols} map")
-        return (r, c)
+        return check_cell(cell, (self.n_rows, self.n_cols), name)
 
     def check_open_cell(self, cell: Any, name: str) -> Position:
         """``cell`` as a ``(row, col)`` tuple if it is an open cell, else a ``ValueError`` naming ``name``."""

@@ -10,9 +10,11 @@ from typing import Any
 
 import numpy as np
 from gymnasium.envs.classic_control.mountain_car import MountainCarEnv
-from gymnasium.error import InvalidAction, ResetNeeded
+from gymnasium.error import ResetNeeded
 from gymnasium.spaces import Box
 from numpy.typing import NDArray
+
+from mo_lcs_envs.core.validation import check_action
 
 __all__ = ["MOMountainCarZeroThrottle"]
 
@@ -20,6 +22,7 @@ PUSH_LEFT = 0
 ZERO_THROTTLE = 1
 PUSH_RIGHT = 2
 N_ACTIONS = 3
+ACTION_NAMES = ("push left", "zero throttle", "push right")
 
 # Reward components (thesis §6.2.1, "Multi-Objective Mountain Car").
 TIME_PENALTY = -1.0
@@ -145,19 +148,7 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
 
     def _validated_action(self, action: Any) -> int:
         """Return `action` as a Python int, or raise `InvalidAction` (Gymnasium only `assert`s)."""
-        value: Any = None
-        if isinstance(action, np.ndarray):
-            if action.ndim == 0 and np.issubdtype(action.dtype, np.integer):
-                value = int(action)
-        elif isinstance(action, (int, np.integer)) and not isinstance(action, bool):
-            value = int(action)
-        if value is None or not 0 <= value < N_ACTIONS:
-            raise InvalidAction(
-                f"invalid action {action!r} of type {type(action).__name__} for {type(self).__name__}: "
-                f"expected an integer in [0, {N_ACTIONS}) (0 = push left, 1 = zero throttle, "
-                f"2 = push right)"
-            )
-        return value
+        return check_action(action, self.action_space, ACTION_NAMES, who=type(self).__name__)
 
     def step(
         self, action: Any

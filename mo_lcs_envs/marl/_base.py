@@ -19,6 +19,7 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv
 
 from mo_lcs_envs.core.grid_world import COMPASS_MOVES, COMPASS_NAMES, GridWorld
+from mo_lcs_envs.core.validation import check_action
 
 Position = tuple[int, int]
 
@@ -206,13 +207,7 @@ class GridParallelEnv(ParallelEnv):
         """``action`` if it is a legal action of ``agent`` (fast path for ints), else ``InvalidAction``."""
         if action.__class__ in _FAST_INT_TYPES and 0 <= action < self._n_actions:
             return action
-        if isinstance(action, bool | np.bool_) or not self.action_spaces[agent].contains(action):
-            raise InvalidAction(
-                f"action {action!r} of type {type(action).__name__} for {agent} is not in "
-                f"{self.action_spaces[agent]}: pass an integer in [0, {self._n_actions}) "
-                f"({', '.join(self.action_names)})"
-            )
-        return int(action)
+        return check_action(action, self.action_spaces[agent], self.action_names, who=agent)
 
     def _start_options(self, options: Mapping[str, Any] | None) -> dict[str, Position]:
         """``options["start"]``: a dict agent -> (row, col) (other option keys are ignored)."""

@@ -14,9 +14,11 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.error import InvalidAction, ResetNeeded
+from gymnasium.error import ResetNeeded
 
+from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS
 from mo_lcs_envs.core.pareto import check_gamma, non_dominated
+from mo_lcs_envs.core.validation import check_action, check_cell
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.maps.coinrun_levels import LEVELS
 
@@ -36,16 +38,6 @@ SYMBOL_CODES: Mapping[str, int] = {
     for i, ch in enumerate((".", "A", "S", "%", "$", "1", "T", "N", "2", "#", "&", "^", "|", "P", "a", "b"))
 }
 MARKER_CHARS = frozenset("TN")
-NEIGHBOR_OFFSETS: tuple[Position, ...] = (
-    (-1, -1),
-    (-1, 0),
-    (-1, 1),
-    (0, -1),
-    (0, 1),
-    (1, -1),
-    (1, 0),
-    (1, 1),
-)
 RGB_VIEW = 64
 
 COIN_REWARD = 1000.0  # thesis §5.2.2: the coin is worth 1000
@@ -519,23 +511,10 @@ class CoinRunBase(gym.Env):
         return int(n1), int(n2)
 
     def _checked_action(self, action: Any) -> int:
-        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
-            raise InvalidAction(
-                f"action {action!r} of type {type(action).__name__} is not in {self.action_space}: pass an "
-                f"integer in [0, {eng.N_ACTIONS}) ({', '.join(eng.ACTION_NAMES)})"
-            )
-        return int(action)
+        return check_action(action, self.action_space, eng.ACTION_NAMES)
 
     def _checked_cell(self, cell: Any, name: str) -> Position:
-        try:
-            r, c = (int(v) for v in np.asarray(cell, dtype=np.int64).reshape(2))
-            if not np.array_equal(np.asarray(cell, dtype=np.float64).reshape(2), [r, c]):
-                raise ValueError
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
-        if not (0 <= r < self.n_rows and 0 <= c < self.n_cols):
-            raise ValueError(f"{name} {(r, c)} is outside the {self.n_rows}x{self.n_cols} level")
-        return (r, c)
+        return check_cell(cell, (self.n_rows, self.n_cols), name, what="level")
 
     def _checked_free_cell(self, cell: Any, name: str) -> Position:
         r, c = self._checked_cell(cell, name)

@@ -1,0 +1,42 @@
+"""Input checks every env shares: a discrete action and a ``(row, col)`` cell, with clear errors.
+
+An action outside the space raises ``gymnasium.error.InvalidAction`` (never ``assert``, which
+``python -O`` strips); a bad cell raises ``ValueError`` naming the argument.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import InvalidAction
+
+
+def check_action(action: Any, space: spaces.Discrete, names: Sequence[str] = (), who: str = "") -> int:
+    """``action`` as a Python int if ``space`` contains it (bools excluded), else ``InvalidAction``."""
+    n = int(space.n)
+    if isinstance(action, np.integer) and 0 <= action < n:  # what argmax returns: the common case
+        return int(action)
+    if isinstance(action, (bool, np.bool_)) or not space.contains(action):
+        named = f" ({', '.join(names)})" if names else ""
+        raise InvalidAction(
+            f"action {action!r} of type {type(action).__name__}{' for ' + who if who else ''} is not in "
+            f"{space}: pass an integer in [0, {n}){named}"
+        )
+    return int(action)
+
+
+def check_cell(cell: Any, shape: tuple[int, int], name: str, what: str = "map") -> tuple[int, int]:
+    """``cell`` as a ``(row, col)`` tuple of ints inside a grid of ``shape``, else ``ValueError``."""
+    try:
+        r, c = (int(v) for v in np.asarray(cell, dtype=np.int64).reshape(2))
+        if not np.array_equal(np.asarray(cell, dtype=np.float64).reshape(2), [r, c]):
+            raise ValueError
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
+    rows, cols = shape
+    if not (0 <= r < rows and 0 <= c < cols):
+        raise ValueError(f"{name} {(r, c)} is outside the {rows}x{cols} {what}")
+    return (r, c)
