@@ -14,16 +14,19 @@ THIRTY_SEEDS = tuple(range(30))  # thesis: every curve averages 30 independent r
 MAZE_WEIGHT = ((0.1, 0.9),)  # the thesis' reporting weight
 
 
+def _thesis(**fields) -> Experiment:
+    """An experiment with the thesis' usual set-up: 30 seeds, evaluated every 50 problems, gamma 0.9."""
+    defaults = {"seeds": THIRTY_SEEDS, "eval_every": 50, "gamma": 0.9}
+    return Experiment(**{**defaults, **fields})
+
+
 def _pareto_xcs_maze(maze: str, figure: str, distance: str, selection: str) -> Experiment:
-    return Experiment(
+    return _thesis(
         env_id=f"MOMaze{maze}-v0",
         env_kwargs={"final_rewards": (1, 10)},
         agent="pareto-xcs",
         agent_config={"preset": "thesis_maze", "distance": distance, "selection": selection},
         problems=3000,
-        eval_every=50,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         name=f"ch3-maze{maze}-pareto-xcs-{selection.lower()}-{distance}",
         cite=f"thesis §3.4, {figure} (MO-XCS, {selection} with the {distance} distance)",
         thesis={"op": "fluctuates below 100 % (Fig 3.5-3.7)"},
@@ -31,15 +34,12 @@ def _pareto_xcs_maze(maze: str, figure: str, distance: str, selection: str) -> E
 
 
 def _moxcs_maze(maze: str, table: str, op_problems: str, thv_problems: str) -> Experiment:
-    return Experiment(
+    return _thesis(
         env_id=f"MOMaze{maze}-v0",
         env_kwargs={"final_rewards": (30, 100)},
         agent="moxcs",
         agent_config={"preset": "thesis_maze"},
         problems=3500,
-        eval_every=50,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         name=f"ch4-maze{maze}-moxcs",
         cite=f"thesis §4.4, {table} (MOXCS, R1 = 30)",
         thesis={
@@ -65,39 +65,31 @@ _add(_moxcs_maze("4", "Table 4.1 / Fig 4.4", "400", "800"))
 _add(_moxcs_maze("5", "Table 4.2", "550", "1300"))
 _add(_moxcs_maze("6", "Table 4.3", "550", "1200"))
 _add(
-    Experiment(
+    _thesis(
         env_id="MODeepSeaTreasureCorridor-v0",
         agent="moxcs",
         agent_config={"preset": "thesis_dst"},
         problems=3500,
-        eval_every=50,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         name="ch4-dstc-moxcs",
         cite="thesis §4.5.1, Fig 4.11 (MOXCS on Deep Sea Treasure Corridor)",
         thesis={"op": "100 % after 50 problems"},
     )
 )
 _add(
-    Experiment(
+    _thesis(
         env_id="MODeepSeaTreasureCorridor-v0",
         agent="pql",
         problems=3500,
-        eval_every=50,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         name="ch4-dstc-pql",
         cite="thesis §4.5.1, Fig 4.11 (PQL baseline on Deep Sea Treasure Corridor)",
     )
 )
 _add(
-    Experiment(
+    _thesis(
         env_id="MODeepSeaTreasure-v0",
         agent="moxcs",
         agent_config={"preset": "thesis_dst_integer"},
         problems=3500,
-        eval_every=50,
-        seeds=THIRTY_SEEDS,
         gamma=0.85,
         name="ch4-dst-moxcs",
         cite="thesis §4.5.2-4.5.3, Fig 4.12 and Tables 4.4-4.6 (MOXCS with integer conditions)",
@@ -105,14 +97,12 @@ _add(
     )
 )
 _add(
-    Experiment(
+    _thesis(
         env_id="MOTriFinalMaze-v0",
         agent="moxcs",
         agent_config={"preset": "thesis_maze"},
         problems=500,
-        eval_every=50,
         seeds=tuple(range(10)),
-        gamma=0.9,
         name="ch4-trifinal-moxcs",
         cite="thesis §4.5.3, Table 4.7 (treasures found on the three-final maze, 10 trials)",
         thesis={"cardinality": "20 and 100 found, 130 never"},
@@ -120,14 +110,11 @@ _add(
 )
 for _agent, _label in (("moxcs", "MOXCS"), ("pql", "PQL")):
     _add(
-        Experiment(
+        _thesis(
             env_id="MOMultiMaze-v0",
             agent=_agent,
             agent_config={"preset": "thesis_maze"} if _agent == "moxcs" else {},
             problems=1500,
-            eval_every=50,
-            seeds=THIRTY_SEEDS,
-            gamma=0.9,
             name=f"ch4-multimaze-{_agent}",
             cite=f"thesis §4.6.1, Fig 4.19 ({_label} on Multi-Maze)",
             thesis={"thv": "PQL about 94000 after 1200 problems"}
@@ -137,54 +124,44 @@ for _agent, _label in (("moxcs", "MOXCS"), ("pql", "PQL")):
     )
 for _env, _figure in (("Env1", "Fig 5.12, 5.16, 5.18"), ("Env5", "Fig 5.13, 5.17, 5.19")):
     _add(
-        Experiment(
+        _thesis(
             env_id=f"CoinRun-{_env}-v0",
             agent="xcs",
             agent_config={"preset": "thesis_coinrun"},
             problems=300,
             eval_every=10,
-            seeds=THIRTY_SEEDS,
-            gamma=0.9,
             name=f"ch5-coinrun-{_env.lower()}-xcs",
             cite=f"thesis §5.4, {_figure} (single-objective CoinRun, steps to the coin)",
         )
     )
     _add(
-        Experiment(
+        _thesis(
             env_id=f"MOCoinRunStepVsReward-{_env}-v0",
             agent="moxcs",
             agent_config={"preset": "thesis_coinrun"},
             problems=1000,
-            eval_every=50,
-            seeds=THIRTY_SEEDS,
-            gamma=0.9,
             name=f"ch5-stepvsreward-{_env.lower()}-moxcs",
             cite="thesis §5.6.2, Fig 5.26-5.33 (Step vs Reward: which coin, how many steps)",
         )
     )
 for _block in ("Block4", "Block7"):
     _add(
-        Experiment(
+        _thesis(
             env_id=f"MOCoinRunJumpBlock-{_block}-v0",
             agent="moxcs",
             agent_config={"preset": "thesis_coinrun"},
             problems=1000,
-            eval_every=50,
-            seeds=THIRTY_SEEDS,
-            gamma=0.9,
             name=f"ch5-jumpblock-{_block.lower()}-moxcs",
             cite="thesis §5.8.3, Tables 5.4-5.7 (Jump Block)",
         )
     )
 _add(
-    Experiment(
+    _thesis(
         env_id="MOMountainCarZeroThrottle-v0",
         agent="xcs",
         agent_config={"preset": "thesis_mountain_car", "scalarize_weights": (1.0, 0.0)},
         problems=200,
         eval_every=5,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         weights=((1.0, 0.0),),
         wrappers=("DiscretizeObservation", "BinaryObservation"),
         name="ch6-mountaincar-xcs",
@@ -193,14 +170,12 @@ _add(
     )
 )
 _add(
-    Experiment(
+    _thesis(
         env_id="MOMountainCarZeroThrottle-v0",
         agent="q-learning",
         agent_config={"scalarize_weights": (1.0, 0.0)},
         problems=200,
         eval_every=5,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         weights=((1.0, 0.0),),
         wrappers=("DiscretizeObservation",),
         name="ch6-mountaincar-q-learning",
@@ -209,14 +184,12 @@ _add(
     )
 )
 _add(
-    Experiment(
+    _thesis(
         env_id="MOMountainCarZeroThrottle-v0",
         agent="moxcs",
         agent_config={"preset": "thesis_mountain_car"},
         problems=200,
         eval_every=5,
-        seeds=THIRTY_SEEDS,
-        gamma=0.9,
         weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
         wrappers=("DiscretizeObservation", "BinaryObservation"),
         name="ch6-mountaincar-moxcs",
