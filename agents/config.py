@@ -163,21 +163,24 @@ class MOXCSConfig:
     """`nu`: exponent of the accuracy function."""
     gamma: float = 0.9
     """`gamma`: discount of the vector payoff `P = r + gamma PA(a*)` (§4.2.1, eq 4.2)."""
-    theta_ga: int = 25
+    theta_ga: int = 100
     """`theta_GA`: the GA of a weight runs when its action set's mean time since the last GA exceeds
-    this."""
+    this (100: every weight learns from every transition, so its niches fill four times faster than
+    XCS's; with Butz & Wilson's 25 the mazes needed more problems; the thesis used 500)."""
     chi: float = 0.8
     """`chi`: probability of crossover in the GA."""
-    mu: float = 0.04
-    """`mu`: probability of mutating each condition gene, and the action, of a child."""
+    mu: float = 0.01
+    """`mu`: probability of mutating each condition gene, and the action, of a child (Butz & Wilson's
+    maze value; the thesis used 0.001)."""
     theta_del: int = 20
     """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
     delta: float = 0.1
     """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
     theta_sub: int = 20
     """`theta_sub`: experience a classifier needs before it may subsume others."""
-    p_hash: float = 0.33
-    """`P_#`: probability of a don't-care '#' per bit when covering."""
+    p_hash: float = 0.1
+    """`P_#`: probability of a don't-care '#' per bit when covering (0.1: specific covering rules, which
+    the GA generalises; with 0.33 Maze5 stayed below 80 % %OP at 400 problems in the seeds tried)."""
     p_i: float = 0.0
     """`p_I`: initial prediction (every objective) of a covering classifier."""
     epsilon_i: float = 0.0

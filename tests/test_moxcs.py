@@ -5,11 +5,11 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
-from test_lcs_helpers import EVAL_WEIGHTS, op_rate, rollout
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, MOXCSConfig
 from agents.moxcs import evenly_spread_weights, neighbourhoods, non_dominated
+from mo_lcs_envs.evaluation import op_rate, rollout
 
 
 def test_weights_and_neighbours_of_the_thesis_example():
@@ -80,7 +80,7 @@ def test_moxcs_learns_maze4_front_quickly():
         env.observation_space, env.action_space, config=MOXCSConfig(n=8000, explore_exploit=False), seed=0
     )
     agent.learn(env, 100)
-    assert op_rate(agent, ev, EVAL_WEIGHTS[1], 0.9) >= 0.6
+    assert op_rate(agent, ev, [[0.1, 0.9]], 0.9)[0] >= 0.6
 
 
 def test_bad_inputs():
@@ -94,46 +94,50 @@ def test_bad_inputs():
 
 
 # ------------------------------------------------------------------------------------------- slow
-MAZE_BUDGET = {"MOMaze4-v0": 300, "MOMaze5-v0": 400, "MOMaze6-v0": 400}
+def _bench():
+    """``benchmarks/bench_moxcs.py``: 10 seeds through the benchmark harness, scored by ``evaluate``."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_moxcs
+
+    return bench_moxcs
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("env_id", list(MAZE_BUDGET))
+@pytest.mark.parametrize("env_id", ["MOMaze4-v0", "MOMaze5-v0", "MOMaze6-v0"])
 def test_moxcs_op_on_the_mazes(env_id):
     """Issue 5: median of 10 seeds, %OP = 100 % for (0.1, 0.9) and >= 98 % over the 11 weights within
-    300/400/400 problems (gamma 0.9). Prints the curve per seed every 50 problems."""
-    budget = MAZE_BUDGET[env_id]
-    reporting, average = [], []
-    for seed in range(10):
-        env, ev = gym.make(env_id), gym.make(env_id)
-        agent = MOXCS(
-            env.observation_space, env.action_space, config=MOXCSConfig(explore_exploit=False), seed=seed
-        )
-        curve = []
-        for done in range(50, budget + 1, 50):
-            agent.learn(env, 50)
-            ops = [op_rate(agent, ev, w, 0.9) for w in EVAL_WEIGHTS]
-            curve.append((done, round(100 * ops[1], 1), round(100 * float(np.mean(ops)), 1)))
-        print(env_id, seed, curve)
-        reporting.append(curve[-1][1])
-        average.append(curve[-1][2])
-    print(env_id, "median %OP(0.1, 0.9)", np.median(reporting), "median mean %OP", np.median(average))
-    assert np.median(reporting) == 100.0 and np.median(average) >= 98.0
+    300/400/400 problems (gamma 0.9); on Maze4 also THV >= 0.99 THV* within 600. Prints the curves."""
+    bench = _bench()
+    budget = bench.TARGETS[env_id]
+    problems = 600 if env_id == bench.THV_TARGET[0] else budget
+    summary = bench.table(bench.run_seeds(bench.experiment(env_id, problems, 10), workers=2))
+    for row in summary["rows"]:
+        print(env_id, row)
+    at_budget = bench.at(summary, budget)
+    failures = []
+    if not (at_budget["op_reporting"] == 100.0 and at_budget["op_mean"] >= 98.0):
+        failures.append(f"%OP at {budget}: {at_budget}")
+    if env_id == bench.THV_TARGET[0] and bench.at(summary, 600)["thv_ratio"] < 0.99:
+        failures.append(f"THV/THV* at 600: {bench.at(summary, 600)['thv_ratio']}")
+    assert not failures, failures
 
 
 @pytest.mark.slow
 def test_moxcs_reaches_every_dst_treasure():
-    """Issue 5: interval MOXCS on DST reaches each of the 10 treasures from (0, 0) for some weight."""
+    """Issue 5: interval MOXCS (thesis values, §4.5.2) on DST reaches each of the 10 treasures from
+    (0, 0) for some weight; prints which weights reach which treasure."""
     env, ev = gym.make("MODeepSeaTreasure-v0"), gym.make("MODeepSeaTreasure-v0")
     agent = MOXCS(
         env.observation_space, env.action_space, config=MOXCSConfig(s_0=2, explore_exploit=False), seed=0
     )
     agent.learn(env, 3000)
-    reached = {}
+    reached: dict[float, list[float]] = {}
     for w0 in np.linspace(0, 1, 101):
-        w = np.array([w0, 1 - w0])
-        ret = rollout(agent, ev, w, (0, 0), 1.0)
+        ret = rollout(agent, ev, np.array([w0, 1 - w0]), start=(0, 0), gamma=1.0)
         reached.setdefault(float(ret[1]), []).append(round(float(w0), 2))
-    print("treasure -> weights reaching it:", reached)
+    print("treasure -> time weights reaching it:", reached)
     treasures = set(ev.unwrapped.treasures)
     assert treasures <= set(reached), sorted(treasures - set(reached))

@@ -9,10 +9,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from mo_gymnasium.wrappers import LinearReward
-from test_lcs_helpers import op_rate
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import XCS, XCSConfig
+from mo_lcs_envs.evaluation import op_rate
 
 W = np.array([0.5, 0.5])
 
@@ -58,11 +58,11 @@ def test_xcs_smoke(env_id, kwargs):
 
 def test_xcs_learns_maze4_quickly():
     """A short run already solves most cells (the full check is the slow test below)."""
-    env, ev, evs = scalar_env("MOMaze4-v0"), gym.make("MOMaze4-v0"), scalar_env("MOMaze4-v0")
+    env, ev = scalar_env("MOMaze4-v0"), gym.make("MOMaze4-v0")
     cfg = XCSConfig(explore_exploit=False)
     agent = XCS(env.observation_space, env.action_space, config=cfg, seed=0)
     agent.learn(env, 300)
-    assert op_rate(agent, ev, W, 0.71, scalar_env=evs) >= 0.9
+    assert op_rate(agent, ev, W[None, :], 0.71)[0] >= 0.9
 
 
 def test_xcs_rejects_bad_spaces_and_rewards():
@@ -102,14 +102,15 @@ def test_xcs_learns_the_optimal_scalar_policy(env_id):
     (LinearReward (0.5, 0.5), gamma 0.71). Prints the problems each seed needed."""
     needed = []
     for seed in range(10):
-        env, ev, evs = scalar_env(env_id), gym.make(env_id), scalar_env(env_id)
+        env, ev = scalar_env(env_id), gym.make(env_id)
         agent = XCS(
             env.observation_space, env.action_space, config=XCSConfig(explore_exploit=False), seed=seed
         )
         solved = None
         for done in range(100, 2001, 100):
             agent.learn(env, 100)
-            if op_rate(agent, ev, W, 0.71, scalar_env=evs) == 1.0:
+            # the protocol's %OP for the one weight (0.5, 0.5): w . J against the optimal w-value
+            if op_rate(agent, ev, W[None, :], 0.71)[0] == 1.0:
                 solved = done
                 break
         needed.append(solved)
