@@ -66,16 +66,19 @@ class XCSConfig:
     """`theta_GA`: the GA runs in an action set whose mean time since its last GA exceeds this."""
     chi: float = 0.8
     """`chi`: probability of two-point crossover in the GA."""
-    mu: float = 0.04
-    """`mu`: probability of mutating each condition gene, and the action, of a child."""
+    mu: float = 0.01
+    """`mu`: probability of mutating each condition gene, and the action, of a child (Butz & Wilson's
+    maze value)."""
     theta_del: int = 20
     """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
     delta: float = 0.1
     """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
     theta_sub: int = 20
     """`theta_sub`: experience a classifier needs before it may subsume others."""
-    p_hash: float = 0.33
-    """`P_#`: probability of a don't-care '#' per bit when covering."""
+    p_hash: float = 0.1
+    """`P_#`: probability of a don't-care '#' per bit when covering (0.1: specific covering rules that
+    the GA generalises; with 0.33 and mu 0.04, 4 of 10 seeds stayed one cell short of optimal on Maze5
+    after 2000 problems)."""
     p_i: float = 0.0
     """`p_I`: initial prediction of a covering classifier."""
     epsilon_i: float = 0.0
