@@ -7,14 +7,15 @@ here once, as scalar code that numba compiles (:data:`COMPILED`) and Python runs
 vectorised numpy primitives of :mod:`agents.lcs.kernels` (:data:`PYTHON`). Both versions execute the
 same arithmetic in the same order and draw the same random numbers (uniform draws only, read in order
 from blocks of the agent's one ``np.random.Generator``: :class:`UniformStream`), so the two paths stay
-bit-identical
-(``tests/test_lcs_backend.py``).
+bit-identical (``tests/test_lcs_backend.py``). ``step`` is everything between two env steps, so a
+problem costs one compiled call per step.
 
 The population is passed as the tuple ``P = (cond_a, cond_b, action, weight, num, exp, ts, asz, p,
 eps, fit, uid, counter)`` of :class:`~agents.lcs.population.Population` (conditions as ``int64`` views;
 ``counter[0]`` is the next uid). The representation is ``R = (ternary, n_genes, low, high)`` and the
 configuration the float vector of :func:`params`. The caller guarantees free slots for every classifier
-a call may add (``ClassifierSystem._room``): numba cannot grow the arrays.
+a call may add (``Population.ensure_room``; covering, whose count is open, returns ``done = False``
+when it runs out): numba cannot grow the arrays.
 """
 
 from __future__ import annotations
