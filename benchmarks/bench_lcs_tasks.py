@@ -1,0 +1,264 @@
+"""XCS and MOXCS on CoinRun and Mountain Car: the issue-5 learning checks, measured over seeds.
+
+    python benchmarks/bench_lcs_tasks.py coinrun-xcs --seeds 5 --workers 2
+    python benchmarks/bench_lcs_tasks.py coinrun-moxcs --seeds 5 --workers 2
+    python benchmarks/bench_lcs_tasks.py mountaincar-moxcs --seeds 10 --workers 2
+    python benchmarks/bench_lcs_tasks.py coinrun-xcs --set p_explore=1.0 --set theta_ga=25   # a variant
+
+Tasks (issue 5, acceptance):
+
+- ``coinrun-xcs``: ``XCS`` (``XCSConfig.thesis_coinrun()``) learns ``CoinRun-Env1-v0`` and ``-Env5-v0``
+  for 100 problems; then ``--tests`` greedy test episodes from the start. A test succeeds when it
+  collects the coin in <= 7 decisions. Target: >= 95 % of the test episodes (over all seeds).
+- ``coinrun-moxcs``: ``MOXCS`` (``MOXCSConfig.thesis_coinrun()``) learns
+  ``MOCoinRunStepVsReward-Env1-v0`` and ``-Env5-v0`` (reward [coin value, -1 per decision]) for 500
+  problems; then a greedy test episode per evaluation weight (11 weights (w_coin, w_time), from (0, 1)
+  to (1, 0)). The coin a weight should reach is the one whose front point (``pareto_front(gamma)``,
+  gamma 0.9 as in learning) is best for it: the near coin 2 (30) for time-heavy weights, the far coin 1
+  (60) for treasure-heavy ones. Target: >= 98 % of the test episodes reach their coin.
+- ``mountaincar-moxcs``: ``MOXCS`` (``MOXCSConfig.thesis_mountain_car()``) on
+  ``MOMountainCarZeroThrottle-v0`` with ``DiscretizeObservation`` and ``BinaryObservation`` for 200
+  problems; a greedy episode (1000 steps at most) for each weight (time, throttle) of [1, 0],
+  [0.5, 0.5], [0, 1]. Target: >= 8 of 10 seeds reach the goal for all three weights, with the
+  zero-throttle counts ordered by weight.
+
+Every run prints one line per seed and the measured figure against the target. Seeds run in
+``--workers`` processes (at most 2 on the shared machine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import mo_lcs_envs  # noqa: F401  (registers the ids)
+from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
+from mo_lcs_envs.wrappers import BinaryObservation, DiscretizeObservation
+
+COINRUN_LEVELS = ("Env1", "Env5")
+COINRUN_XCS_PROBLEMS = 100
+COINRUN_XCS_MAX_DECISIONS = 7
+COINRUN_XCS_TARGET = 0.95
+COINRUN_MOXCS_PROBLEMS = 500
+COINRUN_MOXCS_TARGET = 0.98
+COINRUN_GAMMA = 0.9
+EVAL_WEIGHTS = np.stack([np.linspace(0, 1, 11), 1 - np.linspace(0, 1, 11)], axis=1)  # (w_coin, w_time)
+NEAR_COIN, FAR_COIN = 30.0, 60.0
+MC_PROBLEMS = 200
+MC_WEIGHTS = ((1.0, 0.0), (0.5, 0.5), (0.0, 1.0))  # (time, throttle)
+MC_MAX_STEPS = 1000
+MC_TARGET_SEEDS = 8
+
+
+def _config(base: Any, overrides: dict[str, Any]) -> Any:
+    return base.replace(**overrides) if overrides else base
+
+
+# ------------------------------------------------------------------------------------ CoinRun XCS
+def coinrun_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """One seed: learn ``problems`` problems, then ``tests`` greedy episodes from the start."""
+    env = gym.make(f"CoinRun-{level}-v0")
+    agent = XCS(env.observation_space, env.action_space, _config(XCSConfig.thesis_coinrun(), overrides), seed)
+    t0 = time.perf_counter()
+    agent.learn(env, problems)
+    decisions, solved = [], 0
+    test_env = gym.make(f"CoinRun-{level}-v0")
+    for k in range(tests):
+        obs, info = test_env.reset(seed=10_000 + k)
+        n, done = 0, False
+        while not done:
+            obs, _r, term, trunc, info = test_env.step(agent.act(obs))
+            n += 1
+            done = term or trunc
+        coin = info["coins_collected"] > 0
+        decisions.append(n if coin else None)
+        solved += bool(coin and n <= COINRUN_XCS_MAX_DECISIONS)
+    return {
+        "level": level,
+        "seed": seed,
+        "solved": solved,
+        "tests": tests,
+        "decisions": decisions[0],
+        "population": agent.core.pop.macro_size(),
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
+
+
+# ---------------------------------------------------------------------------------- CoinRun MOXCS
+def coin_for_weight(front: np.ndarray, w: np.ndarray) -> float | None:
+    """The coin value of the front point that is best for ``w`` (None on an exact tie)."""
+    scores = front @ w
+    if np.isclose(scores[0], scores[1]):
+        return None
+    best = front[int(np.argmax(scores))]
+    return FAR_COIN if best[0] == front[:, 0].max() else NEAR_COIN
+
+
+def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """One seed: learn, then one greedy episode per evaluation weight; which coin each reaches."""
+    env_id = f"MOCoinRunStepVsReward-{level}-v0"
+    env = gym.make(env_id)
+    cfg = _config(MOXCSConfig.thesis_coinrun(), overrides)
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
+    t0 = time.perf_counter()
+    agent.learn(env, problems)
+    test_env = gym.make(env_id)
+    front = test_env.unwrapped.pareto_front(COINRUN_GAMMA)
+    rows, solved, counted = [], 0, 0
+    for w in EVAL_WEIGHTS:
+        want = coin_for_weight(front, w)
+        obs, _ = test_env.reset(seed=10_000)
+        n, done, coin = 0, False, 0.0
+        while not done:
+            obs, r, term, trunc, _info = test_env.step(agent.act(obs, w))
+            n += 1
+            coin = max(coin, float(r[0]))
+            done = term or trunc
+        if want is not None:
+            counted += 1
+            solved += coin == want
+        rows.append((round(float(w[0]), 1), want, coin, n))
+    return {
+        "level": level,
+        "seed": seed,
+        "solved": solved,
+        "tests": counted,
+        "per_weight": rows,
+        "population": agent.core.pop.macro_size(),
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
+
+
+# ------------------------------------------------------------------------------ Mountain Car MOXCS
+def mountain_car_env() -> gym.Env:
+    return BinaryObservation(DiscretizeObservation(gym.make("MOMountainCarZeroThrottle-v0")))
+
+
+def mountaincar_moxcs_seed(
+    level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int
+) -> dict:
+    """One seed: learn, then a greedy episode per weight: goal reached, steps, zero-throttle count."""
+    env = mountain_car_env()
+    cfg = _config(MOXCSConfig.thesis_mountain_car(), overrides)
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
+    t0 = time.perf_counter()
+    agent.learn(env, problems)
+    rows = []
+    for w in MC_WEIGHTS:
+        test_env = mountain_car_env()
+        obs, _ = test_env.reset(seed=10_000 + seed)
+        steps, zero, term = 0, 0, False
+        while steps < MC_MAX_STEPS:
+            a = agent.act(obs, np.array(w))
+            zero += a == 1
+            obs, _r, term, trunc, _ = test_env.step(a)
+            steps += 1
+            if term or trunc:
+                break
+        rows.append((w, bool(term), steps, int(zero)))
+    goal = all(r[1] for r in rows)
+    zeros = [r[3] for r in rows]
+    ordered = goal and zeros[0] <= zeros[1] <= zeros[2]
+    return {
+        "level": "MountainCar",
+        "seed": seed,
+        "solved": int(goal and ordered),
+        "goal_all": goal,
+        "ordered": ordered,
+        "tests": 1,
+        "per_weight": rows,
+        "population": agent.core.pop.macro_size(),
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
+
+
+TASKS = {
+    "coinrun-xcs": (coinrun_xcs_seed, COINRUN_LEVELS, COINRUN_XCS_PROBLEMS, COINRUN_XCS_TARGET),
+    "coinrun-moxcs": (coinrun_moxcs_seed, COINRUN_LEVELS, COINRUN_MOXCS_PROBLEMS, COINRUN_MOXCS_TARGET),
+    "mountaincar-moxcs": (mountaincar_moxcs_seed, ("MountainCar",), MC_PROBLEMS, MC_TARGET_SEEDS / 10),
+}
+
+
+def _call(args: tuple) -> dict:
+    fn, *rest = args
+    return fn(*rest)
+
+
+def run_task(
+    task: str,
+    seeds: int = 5,
+    overrides: dict[str, Any] | None = None,
+    problems: int | None = None,
+    tests: int = 10,
+    workers: int = 1,
+    levels: tuple[str, ...] | None = None,
+) -> dict[str, dict]:
+    """Run every (level, seed) of ``task``; return per level the seed results and the share solved."""
+    fn, all_levels, default_problems, target = TASKS[task]
+    jobs = [
+        (fn, level, seed, overrides or {}, problems or default_problems, tests)
+        for level in (levels or all_levels)
+        for seed in range(seeds)
+    ]
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(_call, jobs))
+    else:
+        results = [_call(j) for j in jobs]
+    out: dict[str, dict] = {}
+    for r in results:
+        level = out.setdefault(r["level"], {"seeds": [], "target": target})
+        level["seeds"].append(r)
+    for level in out.values():
+        solved = sum(r["solved"] for r in level["seeds"])
+        tests_total = sum(r["tests"] for r in level["seeds"])
+        level["share"] = solved / tests_total if tests_total else 0.0
+        level["met"] = level["share"] >= target
+    return out
+
+
+def _parse_set(items: list[str]) -> dict[str, Any]:
+    out = {}
+    for item in items:
+        key, value = item.split("=", 1)
+        try:
+            out[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            out[key] = value
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("task", choices=sorted(TASKS))
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--problems", type=int, default=None)
+    parser.add_argument("--tests", type=int, default=10)
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--level", action="append", default=None)
+    parser.add_argument("--set", action="append", default=[], help="config override, e.g. theta_ga=25")
+    args = parser.parse_args()
+    overrides = _parse_set(args.set)
+    t0 = time.perf_counter()
+    out = run_task(args.task, args.seeds, overrides, args.problems, args.tests, args.workers, args.level)
+    print(f"{args.task} overrides={overrides} problems={args.problems or TASKS[args.task][2]}")
+    for name, level in out.items():
+        for r in level["seeds"]:
+            print(" ", {k: v for k, v in r.items() if k != "level"})
+        print(
+            f"{name}: solved share {100 * level['share']:.1f} % "
+            f"(target >= {100 * level['target']:.0f} %): {'met' if level['met'] else 'NOT met'}"
+        )
+    print(f"wall time {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()

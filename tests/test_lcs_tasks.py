@@ -1,0 +1,55 @@
+"""Issue 5's CoinRun and Mountain Car learning checks for XCS and MOXCS (slow; the figures are measured
+by ``benchmarks/bench_lcs_tasks.py``, which these tests drive and whose per-seed lines they print)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+import bench_lcs_tasks as bench
+
+
+def test_coin_for_weight_picks_the_front_point_of_each_weight():
+    front = np.array([[30.0, -1.0], [31.88646, -5.217031]])  # Env1 Step vs Reward, gamma 0.9
+    assert bench.coin_for_weight(front, np.array([0.0, 1.0])) == bench.NEAR_COIN
+    assert bench.coin_for_weight(front, np.array([1.0, 0.0])) == bench.FAR_COIN
+    assert bench.coin_for_weight(front, np.array([0.5, 0.5])) == bench.NEAR_COIN
+
+
+def _report(out: dict) -> None:
+    for name, level in out.items():
+        for r in level["seeds"]:
+            print(name, {k: v for k, v in r.items() if k != "level"})
+        print(f"{name}: solved share {100 * level['share']:.1f} % (target {100 * level['target']:.0f} %)")
+
+
+@pytest.mark.slow
+def test_xcs_solves_coinrun_in_seven_decisions():
+    """Issue 5: after 100 problems, >= 95 % of greedy test episodes collect the coin in <= 7 decisions,
+    on Env1 and Env5 (thesis preset, 5 seeds)."""
+    out = bench.run_task("coinrun-xcs", seeds=5, tests=1, workers=2)
+    _report(out)
+    assert all(level["met"] for level in out.values()), {k: v["share"] for k, v in out.items()}
+
+
+@pytest.mark.slow
+def test_moxcs_reaches_both_step_vs_reward_coins():
+    """Issue 5: after 500 problems, >= 98 % of greedy test episodes reach the near coin for time-heavy
+    weights and the far coin for treasure-heavy ones, on Env1 and Env5 (thesis preset, 3 seeds)."""
+    out = bench.run_task("coinrun-moxcs", seeds=3, workers=2)
+    _report(out)
+    assert all(level["met"] for level in out.values()), {k: v["share"] for k, v in out.items()}
+
+
+@pytest.mark.slow
+def test_moxcs_mountain_car_three_weights():
+    """Issue 5: >= 8 of 10 seeds reach the goal for [1, 0], [0.5, 0.5] and [0, 1], with zero-throttle
+    counts ordered by weight (thesis preset, 200 problems, discretising and binary wrappers)."""
+    out = bench.run_task("mountaincar-moxcs", seeds=10, workers=2)
+    _report(out)
+    assert out["MountainCar"]["met"], out["MountainCar"]["share"]
