@@ -371,3 +371,20 @@ def _micro_size_nb(num):  # pragma: no cover - compiled
 
 def _micro_size_np(num):
     return int(num.sum())
+
+
+# ---------------------------------------------------------------------------------------- uniform draws
+
+
+@backend.jit
+def _uniform_nb(stream):  # pragma: no cover - compiled
+    """The next draw of a ``steps.UniformStream`` block, passed as ``(buf, pos)``."""
+    buf, pos = stream
+    i = pos[0]
+    pos[0] = i + 1
+    return buf[i % buf.shape[0]]
+
+
+def _uniform_py(stream):
+    """The next draw of a ``steps.UniformStream``."""
+    return stream.random()
