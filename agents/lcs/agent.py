@@ -7,24 +7,20 @@ weight vectors and how ``act`` reads the prediction array. Everything else is he
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import sys
-import tempfile
-import zipfile
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
+from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
 from agents.lcs.conditions import representation_for
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.population import FIELDS
 from agents.lcs.tables import Explanation, RuleTable
 
-FORMAT = "mo-lcs-agents"
 VERSION = 2  # 2: the operators draw from blocks of uniforms, saved with the agent
 
 
@@ -245,12 +241,11 @@ class LCSAgent:
         """
         core = self.core
         meta = {
-            "format": FORMAT,
             "version": VERSION,
             "agent": type(self).__name__,
             "config": dataclasses.asdict(self.config),
-            "observation_space": _space_spec(self.observation_space),
-            "action_space": _space_spec(self.action_space),
+            "observation_space": space_spec(self.observation_space),
+            "action_space": space_spec(self.action_space),
             "reward_dim": self.reward_dim,
             "seed": self.seed,
             "action_names": list(self.action_names),
@@ -265,38 +260,12 @@ class LCSAgent:
             uniforms=core.stream.buf, uniforms_used=core.stream.pos,
         )  # fmt: skip
         arrays.update({f"extra_{name}": value for name, value in self._save_extra().items()})
-        target = Path(path)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, meta=np.array(json.dumps(meta)), **arrays)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, target)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        save_npz(path, meta, arrays)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Any:
         """Read an agent written by ``save``; a truncated, foreign or other-agent file is a ``ValueError``."""
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                meta = json.loads(str(data["meta"][()]))
-                arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}
-        except FileNotFoundError:
-            raise
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
-            raise ValueError(
-                f"{path} is not a readable saved agent (truncated or foreign file): {exc}"
-            ) from exc
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-            raise ValueError(f"{path} is not a file written by an mo-lcs-envs agent's save()")
-        if meta.get("version") != VERSION:
-            raise ValueError(f"{path} has format version {meta.get('version')!r}; this code reads {VERSION}")
-        if meta.get("agent") != cls.__name__:
-            raise ValueError(f"{path} holds a {meta.get('agent')} agent, not a {cls.__name__}")
+        meta, arrays = load_npz(path, cls.__name__, VERSION)
         try:
             agent = cls._rebuild(meta)
             core = agent.core
@@ -326,8 +295,8 @@ class LCSAgent:
         if cls.kind != "xcs":
             kwargs["reward_dim"] = meta["reward_dim"]
         agent = cls(
-            _space_from_spec(meta["observation_space"]),
-            _space_from_spec(meta["action_space"]),
+            space_from_spec(meta["observation_space"]),
+            space_from_spec(meta["action_space"]),
             config=config,
             seed=meta["seed"],
             action_names=meta["action_names"] if meta["names_given"] else None,
@@ -348,44 +317,6 @@ def _backend_name() -> str:
     from agents.lcs import backend
 
     return backend.name()
-
-
-def _space_spec(space: Any) -> dict[str, Any]:
-    if isinstance(space, spaces.MultiBinary):
-        return {"type": "MultiBinary", "n": np.asarray(space.n).tolist()}
-    if isinstance(space, spaces.Discrete):
-        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
-    if isinstance(space, spaces.MultiDiscrete):
-        return {
-            "type": "MultiDiscrete",
-            "nvec": space.nvec.tolist(),
-            "start": np.asarray(getattr(space, "start", np.zeros_like(space.nvec))).tolist(),
-            "dtype": str(space.dtype),
-        }
-    if isinstance(space, spaces.Box):
-        return {
-            "type": "Box",
-            "low": space.low.tolist(),
-            "high": space.high.tolist(),
-            "shape": list(space.shape),
-            "dtype": str(space.dtype),
-        }
-    raise TypeError(f"cannot save the space {space!r}")
-
-
-def _space_from_spec(spec: dict[str, Any]) -> Any:
-    kind = spec["type"]
-    if kind == "MultiBinary":
-        return spaces.MultiBinary(spec["n"])
-    if kind == "Discrete":
-        return spaces.Discrete(spec["n"], start=spec["start"])
-    if kind == "MultiDiscrete":
-        return spaces.MultiDiscrete(spec["nvec"], dtype=spec["dtype"], start=spec["start"])
-    if kind == "Box":
-        return spaces.Box(
-            np.array(spec["low"]), np.array(spec["high"]), shape=tuple(spec["shape"]), dtype=spec["dtype"]
-        )
-    raise ValueError(f"unknown space type {kind!r}")
 
 
 def _progress(done: int, total: int, history: History) -> None:

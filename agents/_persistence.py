@@ -1,0 +1,99 @@
+"""Saving agents: one ``.npz`` per agent, written atomically, read back with clear errors.
+
+Every agent of this package writes the same container (a JSON ``meta`` plus named arrays, nothing
+pickled), so a file from the wrong agent, another version or another program is named as such.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+FORMAT = "mo-lcs-agents"  # the tag every agent's file carries
+
+
+def space_spec(space: Any) -> dict[str, Any]:
+    """A JSON description of a space, inverted by :func:`space_from_spec`."""
+    if isinstance(space, spaces.MultiBinary):
+        return {"type": "MultiBinary", "n": np.asarray(space.n).tolist()}
+    if isinstance(space, spaces.Discrete):
+        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
+    if isinstance(space, spaces.MultiDiscrete):
+        return {
+            "type": "MultiDiscrete",
+            "nvec": space.nvec.tolist(),
+            "start": np.asarray(getattr(space, "start", np.zeros_like(space.nvec))).tolist(),
+            "dtype": str(space.dtype),
+        }
+    if isinstance(space, spaces.Box):
+        return {
+            "type": "Box",
+            "low": space.low.tolist(),
+            "high": space.high.tolist(),
+            "shape": list(space.shape),
+            "dtype": str(space.dtype),
+        }
+    raise TypeError(f"cannot save the space {space!r}")
+
+
+def space_from_spec(spec: dict[str, Any]) -> Any:
+    kind = spec["type"]
+    if kind == "MultiBinary":
+        return spaces.MultiBinary(spec["n"])
+    if kind == "Discrete":
+        return spaces.Discrete(spec["n"], start=spec["start"])
+    if kind == "MultiDiscrete":
+        return spaces.MultiDiscrete(spec["nvec"], dtype=spec["dtype"], start=spec["start"])
+    if kind == "Box":
+        return spaces.Box(
+            np.array(spec["low"]), np.array(spec["high"]), shape=tuple(spec["shape"]), dtype=spec["dtype"]
+        )
+    raise ValueError(f"unknown space type {kind!r}")
+
+
+def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    """Write ``meta`` (as JSON) and ``arrays`` to one ``.npz`` atomically (temp file, then ``os.replace``).
+
+    Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``.
+    """
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, meta=np.array(json.dumps({"format": FORMAT, **meta})), **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def load_npz(
+    path: str | os.PathLike[str], agent: str, version: int
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Read a file written by :func:`save_npz` for ``agent``; anything else is a ``ValueError``."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"][()]))
+            arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}
+    except FileNotFoundError:
+        raise
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path} is not a readable saved agent (truncated or foreign file): {exc}") from exc
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a file written by an mo-lcs-envs agent's save()")
+    if meta.get("agent") != agent:
+        raise ValueError(f"{path} holds a {meta.get('agent')} agent, not a {agent}")
+    if meta.get("version") != version:
+        raise ValueError(f"{path} has format version {meta.get('version')!r}; this code reads {version}")
+    return meta, arrays
