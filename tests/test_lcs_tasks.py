@@ -31,8 +31,8 @@ def _report(out: dict) -> None:
 @pytest.mark.slow
 def test_xcs_solves_coinrun_in_seven_decisions():
     """Issue 5: after 100 problems, >= 95 % of greedy test episodes collect the coin in <= 7 decisions,
-    on Env1 and Env5 (thesis preset, 5 seeds)."""
-    out = bench.run_task("coinrun-xcs", seeds=5, tests=1, workers=2)
+    on Env1 and Env5 (thesis preset, 10 seeds)."""
+    out = bench.run_task("coinrun-xcs", seeds=10, tests=1, workers=2)
     _report(out)
     assert all(level["met"] for level in out.values()), {k: v["share"] for k, v in out.items()}
 
@@ -40,8 +40,8 @@ def test_xcs_solves_coinrun_in_seven_decisions():
 @pytest.mark.slow
 def test_moxcs_reaches_both_step_vs_reward_coins():
     """Issue 5: after 500 problems, >= 98 % of greedy test episodes reach the near coin for time-heavy
-    weights and the far coin for treasure-heavy ones, on Env1 and Env5 (thesis preset, 3 seeds)."""
-    out = bench.run_task("coinrun-moxcs", seeds=3, workers=2)
+    weights and the far coin for treasure-heavy ones, on Env1 and Env5 (thesis preset, 10 seeds)."""
+    out = bench.run_task("coinrun-moxcs", seeds=10, workers=2)
     _report(out)
     assert all(level["met"] for level in out.values()), {k: v["share"] for k, v in out.items()}
 
