@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from agents.config import MOXCSConfig
-from agents.lcs.agent import LCSAgent
+from agents.lcs.agent import VectorLCSAgent
 
 __all__ = ["MOXCS", "evenly_spread_weights", "neighbourhoods"]
 
@@ -60,7 +60,7 @@ def neighbourhoods(weights: np.ndarray, n_neighbours: int) -> np.ndarray:
     return np.argsort(dist, axis=1, kind="stable")[:, :n_neighbours]
 
 
-class MOXCS(LCSAgent):
+class MOXCS(VectorLCSAgent):
     """Multi-objective XCS for a vector-reward Gymnasium env with a ``Discrete`` action space.
 
     Args:
@@ -79,26 +79,6 @@ class MOXCS(LCSAgent):
 
     config_class = MOXCSConfig
     kind = "moxcs"
-
-    def __init__(
-        self,
-        observation_space: Any,
-        action_space: Any,
-        reward_dim: int = 2,
-        config: MOXCSConfig | None = None,
-        seed: int | None = None,
-        action_names: Any = None,
-    ) -> None:
-        if not (isinstance(reward_dim, int | np.integer) and reward_dim >= 1):
-            raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
-        super().__init__(
-            observation_space,
-            action_space,
-            reward_dim=int(reward_dim),
-            config=config,
-            seed=seed,
-            action_names=action_names,
-        )
 
     def _weights(self) -> tuple[np.ndarray, np.ndarray]:
         w = evenly_spread_weights(self.config.n_weights, self.reward_dim)

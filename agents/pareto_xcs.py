@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from agents.config import SELECTIONS
-from agents.lcs.agent import History, LCSAgent
+from agents.lcs.agent import History, VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
 from agents.lcs.pareto_sets import DISTANCES, non_dominated
 from agents.lcs.tables import Explanation, RuleTable
@@ -137,7 +137,7 @@ class ParetoXCSConfig:
         return base.replace(**changes) if changes else base
 
 
-class ParetoXCS(LCSAgent):
+class ParetoXCS(VectorLCSAgent):
     """MO-XCS for a vector-reward Gymnasium env with a ``Discrete`` action space; see the module docstring.
 
     Args:
@@ -154,26 +154,6 @@ class ParetoXCS(LCSAgent):
     kind = "pareto-xcs"
     core_class = ParetoClassifierSystem
     core: ParetoClassifierSystem
-
-    def __init__(
-        self,
-        observation_space: Any,
-        action_space: Any,
-        reward_dim: int = 2,
-        config: ParetoXCSConfig | None = None,
-        seed: int | None = None,
-        action_names: Any = None,
-    ) -> None:
-        if not (isinstance(reward_dim, int | np.integer) and reward_dim >= 1):
-            raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
-        super().__init__(
-            observation_space,
-            action_space,
-            reward_dim=int(reward_dim),
-            config=config,
-            seed=seed,
-            action_names=action_names,
-        )
 
     def _weights(self) -> tuple[np.ndarray, np.ndarray]:
         # One "weight": learning does not depend on weights (§3.2.3); the core's niches are the actions.

@@ -325,3 +325,27 @@ def _progress(done: int, total: int, history: History) -> None:
     last = history.exploit_steps[-1] if history.exploit_steps else history.steps[-1]
     sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {last} steps")
     sys.stderr.flush()
+
+
+class VectorLCSAgent(LCSAgent):
+    """An LCS agent for vector rewards (MOXCS, ParetoXCS): the public constructor with ``reward_dim``."""
+
+    def __init__(
+        self,
+        observation_space: Any,
+        action_space: Any,
+        reward_dim: int = 2,
+        config: Any = None,
+        seed: int | None = None,
+        action_names: Any = None,
+    ) -> None:
+        if not (isinstance(reward_dim, int | np.integer) and reward_dim >= 1):
+            raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
+        super().__init__(
+            observation_space,
+            action_space,
+            reward_dim=int(reward_dim),
+            config=config,
+            seed=seed,
+            action_names=action_names,
+        )
