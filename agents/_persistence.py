@@ -68,7 +68,7 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez(f, meta=np.array(json.dumps({"format": FORMAT, **meta})), **arrays)
+            np.savez(f, meta=np.array(json.dumps({"format": FORMAT, **meta})), **arrays)  # pyright: ignore[reportArgumentType]  (numpy's stub reads **arrays as allow_pickle)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, target)

@@ -14,8 +14,9 @@ from gymnasium import spaces
 from gymnasium.error import InvalidAction
 
 
-def check_action(action: Any, space: spaces.Discrete, names: Sequence[str] = (), who: str = "") -> int:
+def check_action(action: Any, space: spaces.Space, names: Sequence[str] = (), who: str = "") -> int:
     """``action`` as a Python int if ``space`` contains it (bools excluded), else ``InvalidAction``."""
+    assert isinstance(space, spaces.Discrete)  # every env of this package has Discrete actions
     n = int(space.n)
     if isinstance(action, np.integer) and 0 <= action < n:  # what argmax returns: the common case
         return int(action)

@@ -107,11 +107,12 @@ class CoinRunRenderer:
         # The coins change only when one is collected: cache the level with its coins drawn, so that a
         # frame is one copy and the agent's rectangle.
         coins = engine.coin_state()
-        if self._with_coins is None or self._coins_key != coins:
-            self._with_coins = self._static.copy()
-            self._draw_coins(self._with_coins, engine, self.cell_size, 0)
-            self._coins_key = coins
-        frame = self._with_coins.copy()
+        with_coins = self._with_coins
+        if with_coins is None or self._coins_key != coins:
+            with_coins = self._static.copy()
+            self._draw_coins(with_coins, engine, self.cell_size, 0)
+            self._with_coins, self._coins_key = with_coins, coins
+        frame = with_coins.copy()
         self._draw_agent(frame, engine, self.cell_size, 0)
         return frame
 
