@@ -269,3 +269,28 @@ def test_render_a_saved_baseline_agent(tmp_path, capsys):
         )
         == 2
     )
+
+
+def test_generalisation_scores_on_the_eval_env(tmp_path):
+    """eval_env_id: learn the single maze, score every open cell of the three copies (thesis §4.6.1)."""
+    experiment = Experiment(
+        env_id="MOMultiMaze-Single-v0",
+        eval_env_id="MOMultiMaze-v0",
+        agent="random",
+        problems=10,
+        eval_every=10,
+    )
+    summary = run(experiment, tmp_path, progress=False, plots=False)
+    thv_star_multi = summary["final"]["thv_star"]["mean"]
+    from mo_lcs_envs.evaluation import thv_star
+
+    assert thv_star_multi == pytest.approx(thv_star("MOMultiMaze-v0"))
+    assert thv_star_multi > thv_star("MOMultiMaze-Single-v0")
+    seed = json.loads((tmp_path / "seeds" / "seed_0.json").read_text())
+    assert seed["curve"][-1]["env_steps"] > 0  # it learned in the single maze
+    with pytest.raises(ValueError, match="unknown env id"):
+        run(
+            Experiment(env_id="MOMaze4-v0", eval_env_id="Nope-v0", agent="random"),
+            tmp_path / "x",
+            progress=False,
+        )

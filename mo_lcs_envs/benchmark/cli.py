@@ -59,6 +59,7 @@ def _parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="learn and evaluate an agent on an env over several seeds")
     bench.add_argument("--agent", required=True, help="a registered agent name or module:Class")
     bench.add_argument("--env", required=True, help="a registered env id")
+    bench.add_argument("--eval-env", default=None, help="score on this env instead (a generalisation test)")
     bench.add_argument("--problems", type=_positive_int, default=1000, help="learning problems per seed")
     bench.add_argument("--seeds", type=_positive_int, default=3, help="number of seeds (0 .. K-1)")
     bench.add_argument("--eval-every", type=_positive_int, default=50, help="problems between evaluations")
@@ -143,6 +144,7 @@ def cmd_bench(args) -> None:
 
     experiment = Experiment(
         env_id=args.env,
+        eval_env_id=args.eval_env,
         agent=args.agent,
         problems=args.problems,
         seeds=tuple(range(args.seeds)),

@@ -16,6 +16,7 @@ from mo_lcs_envs.evaluation.protocol import check_weights
 # among them, so that a rerun with more seeds reuses the finished ones.
 FINGERPRINT_FIELDS = (
     "env_id",
+    "eval_env_id",
     "env_kwargs",
     "wrappers",
     "agent",
@@ -31,6 +32,8 @@ FINGERPRINT_FIELDS = (
 class Experiment:
     """One benchmark: an agent learning an env over ``problems`` explore episodes per seed.
 
+    ``eval_env_id`` scores the snapshots on another env than the one learned in (the generalisation tests
+    of thesis §4.6 and §5.5: learn Env1, test Env5); the same ``env_kwargs`` and ``wrappers`` apply.
     ``wrappers`` names classes of :mod:`mo_lcs_envs.wrappers` applied in order to the learning and the
     evaluation env (Mountain Car: ``("DiscretizeObservation", "BinaryObservation")``).
     ``thesis`` maps a metric name (``"op"``, ``"thv_ratio"`` ...) to the thesis' figure, printed beside
@@ -47,6 +50,7 @@ class Experiment:
     agent_config: Mapping[str, Any] = field(default_factory=dict)
     weights: tuple[tuple[float, ...], ...] | None = None
     wrappers: tuple[str, ...] = ()
+    eval_env_id: str | None = None
     name: str = ""
     cite: str = ""
     thesis: Mapping[str, str] = field(default_factory=dict)
@@ -115,11 +119,13 @@ class Experiment:
         data = {k: v for k, v in self.to_dict().items() if k in FINGERPRINT_FIELDS}
         return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
-    def make_env(self, **kwargs: Any) -> gym.Env:
-        """The env of this experiment, with its wrappers (``kwargs`` such as ``render_mode`` added)."""
+    def make_env(self, *, evaluation: bool = False, **kwargs: Any) -> gym.Env:
+        """The env learned in (or, with ``evaluation``, the one scored on), with its wrappers
+        (``kwargs`` such as ``render_mode`` added)."""
         from mo_lcs_envs import wrappers as wrapper_module
 
-        env = gym.make(self.env_id, **{**self.env_kwargs, **kwargs})
+        env_id = self.eval_env_id if evaluation and self.eval_env_id else self.env_id
+        env = gym.make(env_id, **{**self.env_kwargs, **kwargs})
         for name in self.wrappers:
             env = getattr(wrapper_module, name)(env)
         return env

@@ -39,7 +39,7 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
     """Greedy episodes for a few weights, one after the other, written to ``out/rollout.gif``."""
     from mo_lcs_envs.rendering import save_gif
 
-    env = experiment.make_env(render_mode="rgb_array")
+    env = experiment.make_env(evaluation=True, render_mode="rgb_array")
     start = start_cell(env)
     frames = []
     for w in video_weights(weights):

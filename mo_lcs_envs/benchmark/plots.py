@@ -72,7 +72,9 @@ def learning_curves(plt, experiment: Experiment, summary: Mapping[str, Any], pat
     has_thv = "thv" in rows[0]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     title = (
-        f"{experiment.agent} on {experiment.env_id} ({len(summary['seeds'])} seeds, gamma {experiment.gamma})"
+        f"{experiment.agent} on {experiment.env_id}"
+        + (f", scored on {experiment.eval_env_id}" if experiment.eval_env_id else "")
+        + f" ({len(summary['seeds'])} seeds, gamma {experiment.gamma})"
     )
     fig.suptitle(title)
     if has_thv:
@@ -104,7 +106,7 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
     last = result["curve"][-1]
     if "returns_start" not in last:
         return None
-    env = experiment.make_env()
+    env = experiment.make_env(evaluation=True)
     base = env.unwrapped
     learned = np.asarray(last["returns_start"], dtype=float)
     if learned.ndim != 2 or learned.shape[1] != 2:
@@ -116,7 +118,7 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
         ax.plot(true[:, 0], true[:, 1], "o--", color="k", label="true front", markersize=8, fillstyle="none")
     ax.scatter(learned[:, 0], learned[:, 1], color="C3", label="learned (one per weight)", zorder=3)
     where = f" from {tuple(last['start'])}" if "start" in last else " from the start"
-    ax.set_title(f"{experiment.env_id}: learned vs true front{where}")
+    ax.set_title(f"{experiment.eval_env_id or experiment.env_id}: learned vs true front{where}")
     ax.set_xlabel("objective 0 (time)")
     ax.set_ylabel("objective 1 (treasure)")
     ax.legend()
@@ -133,7 +135,7 @@ def policy_map_plot(plt, experiment: Experiment, result: Mapping[str, Any], path
         return None
     weights = np.asarray(data["weights"])
     index = int(np.argmin(np.abs(weights - np.array([0.1, 0.9])).sum(axis=1))) if weights.shape[1] == 2 else 0
-    env = experiment.make_env(render_mode="rgb_array")
+    env = experiment.make_env(evaluation=True, render_mode="rgb_array")
     env.reset(seed=0)
     base = env.unwrapped
     frame = base.draw()  # the map without the agent

@@ -171,7 +171,7 @@ def run_seed(
     """
     experiment = Experiment.from_dict(experiment_data)
     env, config = make_learning_env(experiment)
-    eval_env = experiment.make_env()
+    eval_env = experiment.make_env(evaluation=True)
     reward_dim = getattr(eval_env.unwrapped, "reward_dim", 1)
     weights = check_weights(experiment.weights, reward_dim) if reward_dim > 1 else np.ones((1, 1))
     agent = agents_registry.make_agent(experiment.agent, env, seed, config)
@@ -338,12 +338,14 @@ def run(
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
     agents_registry.check_agent(experiment.agent)
-    if experiment.env_id not in gym.registry:
-        raise ValueError(f"unknown env id {experiment.env_id!r}; `mo-lcs list` shows the registered ids")
-    probe = experiment.make_env()  # fail on bad env kwargs or weights before anything is written
+    for env_id in (experiment.env_id, experiment.eval_env_id):
+        if env_id is not None and env_id not in gym.registry:
+            raise ValueError(f"unknown env id {env_id!r}; `mo-lcs list` shows the registered ids")
+    probe = experiment.make_env(evaluation=True)  # fail on bad kwargs or weights before anything is written
     if experiment.weights is not None:
         check_weights(experiment.weights, getattr(probe.unwrapped, "reward_dim", 1))
     probe.close()
+    experiment.make_env().close()
     out_dir = prepare_out_dir(experiment, out)
     results: dict[int, dict[str, Any]] = {}
     for seed in experiment.seeds:

@@ -108,18 +108,54 @@ _add(
         thesis={"cardinality": "20 and 100 found, 130 never"},
     )
 )
-for _agent, _label in (("moxcs", "MOXCS"), ("pql", "PQL")):
+# §4.6.1: MOXCS learns one copy of the small maze and is tested on all three; PQL (a table, which cannot
+# generalise) learns and is tested on the three copies.
+_add(
+    _thesis(
+        env_id="MOMultiMaze-Single-v0",
+        eval_env_id="MOMultiMaze-v0",
+        agent="moxcs",
+        agent_config={"preset": "thesis_maze"},
+        problems=1500,
+        name="ch4-multimaze-moxcs",
+        cite="thesis §4.6.1, Fig 4.19 (MOXCS trained on one copy, tested on Multi-Maze)",
+        thesis={"op": "100 % after 80 problems"},
+    )
+)
+_add(
+    _thesis(
+        env_id="MOMultiMaze-v0",
+        agent="pql",
+        problems=1500,
+        name="ch4-multimaze-pql",
+        cite="thesis §4.6.1, Fig 4.19 (PQL on Multi-Maze)",
+        thesis={"thv": "about 94000 after 1200 problems"},
+    )
+)
+_add(
+    _thesis(
+        env_id="MOMultiMaze-Single-v0",
+        eval_env_id="MOMultiMazeConnection-v0",
+        agent="moxcs",
+        agent_config={"preset": "thesis_maze"},
+        problems=1500,
+        name="ch4-multimaze-connection-moxcs",
+        cite="thesis §4.6.2, Fig 4.20 (trained on one copy, tested on the connected maze: fails by design)",
+        thesis={"op": "below 100 %: the same view needs different actions"},
+    )
+)
+# §5.5: generalisation, learned on one level and tested on the other.
+for _train, _test, _figure in (("Env1", "Env5", "Fig 5.14"), ("Env5", "Env1", "Fig 5.15")):
     _add(
         _thesis(
-            env_id="MOMultiMaze-v0",
-            agent=_agent,
-            agent_config={"preset": "thesis_maze"} if _agent == "moxcs" else {},
-            problems=1500,
-            name=f"ch4-multimaze-{_agent}",
-            cite=f"thesis §4.6.1, Fig 4.19 ({_label} on Multi-Maze)",
-            thesis={"thv": "PQL about 94000 after 1200 problems"}
-            if _agent == "pql"
-            else {"op": "100 % after 80 problems"},
+            env_id=f"CoinRun-{_train}-v0",
+            eval_env_id=f"CoinRun-{_test}-v0",
+            agent="xcs",
+            agent_config={"preset": "thesis_coinrun"},
+            problems=300,
+            eval_every=10,
+            name=f"ch5-coinrun-train-{_train.lower()}-test-{_test.lower()}-xcs",
+            cite=f"thesis §5.5, {_figure} (XCS trained on {_train}, tested on {_test}: steps to the coin)",
         )
     )
 for _env, _figure in (("Env1", "Fig 5.12, 5.16, 5.18"), ("Env5", "Fig 5.13, 5.17, 5.19")):
