@@ -184,6 +184,25 @@ def progress_bar(done: int, total: int, history: History) -> None:
     sys.stderr.flush()
 
 
+# ------------------------------------------------------------------------------------------ configs
+def epsilon_rules(config: Any) -> list[tuple[str, bool]]:
+    """The range rules of the shared linear epsilon schedule (`epsilon`, `epsilon_final`, decay steps)."""
+    steps = config.epsilon_decay_steps
+    return [
+        ("gamma", 0.0 <= config.gamma <= 1.0),
+        ("epsilon", 0.0 <= config.epsilon <= 1.0),
+        ("epsilon_final", 0.0 <= config.epsilon_final <= 1.0),
+        ("epsilon_decay_steps", isinstance(steps, int) and steps >= 0),
+    ]
+
+
+def check_rules(config: Any, rules: list[tuple[str, bool]]) -> None:
+    """Raise ``ValueError`` naming the first field of ``config`` whose rule fails."""
+    for name, ok in rules:
+        if not ok:
+            raise ValueError(f"{type(config).__name__}.{name} is out of range: {getattr(config, name)!r}")
+
+
 # ------------------------------------------------------------------------------------------ Pareto kernels
 @jit
 def nd_filter(points: np.ndarray, m: int, out: np.ndarray) -> int:

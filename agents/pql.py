@@ -59,20 +59,14 @@ class ParetoQLearningConfig:
     untried actions score 0."""
 
     def __post_init__(self) -> None:
-        rules = [
-            ("gamma", 0.0 <= self.gamma <= 1.0),
-            ("epsilon", 0.0 <= self.epsilon <= 1.0),
-            ("epsilon_final", 0.0 <= self.epsilon_final <= 1.0),
-            (
-                "epsilon_decay_steps",
-                isinstance(self.epsilon_decay_steps, int) and self.epsilon_decay_steps >= 0,
-            ),
-            ("scoring", self.scoring in SCORINGS),
-            ("ref_point", self.ref_point is None or len(self.ref_point) >= 1),
-        ]
-        for name, ok in rules:
-            if not ok:
-                raise ValueError(f"ParetoQLearningConfig.{name} is out of range: {getattr(self, name)!r}")
+        tab.check_rules(
+            self,
+            [
+                *tab.epsilon_rules(self),
+                ("scoring", self.scoring in SCORINGS),
+                ("ref_point", self.ref_point is None or len(self.ref_point) >= 1),
+            ],
+        )
         if self.ref_point is not None:
             object.__setattr__(self, "ref_point", tuple(float(v) for v in self.ref_point))
 

@@ -47,21 +47,15 @@ class QLearningConfig:
     (for example from MO-Gymnasium's ``LinearReward`` wrapper, as the benchmark harness does)."""
 
     def __post_init__(self) -> None:
-        rules = [
-            ("alpha", 0.0 < self.alpha <= 1.0),
-            ("gamma", 0.0 <= self.gamma <= 1.0),
-            ("epsilon", 0.0 <= self.epsilon <= 1.0),
-            ("epsilon_final", 0.0 <= self.epsilon_final <= 1.0),
-            (
-                "epsilon_decay_steps",
-                isinstance(self.epsilon_decay_steps, int) and self.epsilon_decay_steps >= 0,
-            ),
-            ("q_init", np.isfinite(self.q_init)),
-            ("weights", self.weights is None or len(self.weights) >= 1),
-        ]
-        for name, ok in rules:
-            if not ok:
-                raise ValueError(f"QLearningConfig.{name} is out of range: {getattr(self, name)!r}")
+        tab.check_rules(
+            self,
+            [
+                ("alpha", 0.0 < self.alpha <= 1.0),
+                *tab.epsilon_rules(self),
+                ("q_init", np.isfinite(self.q_init)),
+                ("weights", self.weights is None or len(self.weights) >= 1),
+            ],
+        )
         if self.weights is not None:
             object.__setattr__(self, "weights", tuple(float(v) for v in self.weights))
 

@@ -209,6 +209,12 @@ class GridParallelEnv(ParallelEnv):
             return action
         return check_action(action, self.action_spaces[agent], self.action_names, who=agent)
 
+    def _positions(self) -> np.ndarray:
+        """Every agent's ``[row, col]``, ``possible_agents`` order, flattened (the start of ``state()``)."""
+        if self._states is None:
+            raise ValueError("state() is defined after reset()")
+        return np.array([rc for s in self._states for rc in self.tables.cells[s]], dtype=np.int64)
+
     def _start_options(self, options: Mapping[str, Any] | None) -> dict[str, Position]:
         """``options["start"]``: a dict agent -> (row, col) (other option keys are ignored)."""
         start = None if options is None else options.get("start")

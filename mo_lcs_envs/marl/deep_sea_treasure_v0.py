@@ -215,10 +215,7 @@ class DeepSeaTreasureParallelEnv(GridParallelEnv):
 
     def state(self) -> np.ndarray:
         """Every submarine's ``[row, col]`` (``possible_agents`` order), then the ten treasure bits."""
-        if self._states is None:
-            raise ValueError("state() is defined after reset()")
-        cells = [rc for s in self._states for rc in self.tables.cells[s]]
-        return np.concatenate((np.array(cells, dtype=np.int64), self._present))
+        return np.concatenate((self._positions(), self._present))
 
     def _observe(self, s: int) -> np.ndarray:
         return np.concatenate((self.tables.obs[s], self._present))

@@ -192,9 +192,7 @@ class MultiMazeParallelEnv(GridParallelEnv):
 
     def state(self) -> np.ndarray:
         """The ``[row, col]`` of every agent, in ``possible_agents`` order."""
-        if self._states is None:
-            raise ValueError("state() is defined after reset()")
-        return np.array([rc for s in self._states for rc in self.tables.cells[s]], dtype=np.int64)
+        return self._positions()
 
     def _observe(self, s: int):
         obs = self.tables.obs[s]
