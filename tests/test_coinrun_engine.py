@@ -300,3 +300,112 @@ def test_other_observation_modes(mode):
         assert env.observation_space.contains(obs)
     if mode == "rgb":
         assert obs.shape == (64, 64, 3)
+
+
+# --- physics="procgen": traces checked bit for bit against procgen 0.10.7's compiled CoinRun -------------
+# (its agent state read with get_state() after each step, on procgen level 0, whose start is open ground
+# with a wall at column 5; the constants are those of coinrun.cpp / basic-abstract-game.cpp, docs/coinrun.md)
+PG_FLAT = tuple(["A" + "." * 12 + "A"] * 9 + ["A" + "." * 4 + "A" + "." * 7 + "A", "A" * 14])
+
+
+def pg_engine() -> eng.CoinRunEngine:
+    e = eng.CoinRunEngine(PG_FLAT, physics="procgen")
+    e.reset(len(PG_FLAT) - 2, 1)
+    return e
+
+
+def pg_trace(actions) -> list[tuple[float, float, float, float]]:
+    e = pg_engine()
+    out = []
+    for a in actions:
+        e.step(a)
+        out.append((e.x, e.y, e.vx, e.vy))
+    return out
+
+
+def test_procgen_spawn_is_the_box_centre_on_the_floor():
+    e = pg_engine()
+    assert (e.x, e.y) == (1.5, f32(1.0 + f32(0.5787)))  # agent->rx = 0.5, agent->ry = 0.5787
+    assert f32(2 * f32(0.5787)) == eng.PROCGEN_HEIGHT
+
+
+def test_procgen_walking_mixes_velocity_and_stops_flush_at_a_wall():
+    t = pg_trace([eng.RIGHT] * 8 + [eng.NOTHING] * 4)
+    vx = [v for _, _, v, _ in t]
+    # on support: vx = 0.8 vx + 0.1 dx, zeroed below 0.1 (mixrate 0.2, maxspeed 0.5)
+    assert vx[:4] == [f32(0.1), f32(0.18000000715255737), f32(0.24400001764297485), f32(0.29520002007484436)]
+    assert [x for x, *_ in t[:3]] == [
+        f32(1.5999999046325684),
+        f32(1.7799997329711914),
+        f32(2.0239996910095215),
+    ]
+    # the wall at column 5: the blocked sub-step snaps the box flush (x = 4.5), and vx is scaled by the
+    # share of unblocked sub-steps (1 of 4 here), then friction zeroes it
+    assert t[9][0] == f32(4.434749126434326) and t[10][0] == 4.5
+    assert t[10][2] == f32(0.05326258763670921) and t[11][2] == 0.0
+    assert all(y == f32(1.578700065612793) for _, y, _, _ in t)
+
+
+def test_procgen_jump_fires_at_once_rises_6_4_and_lands_exactly():
+    t = pg_trace([eng.JUMP] + [eng.NOTHING] * 16)
+    vy = [v for *_, v in t]
+    assert vy[0] == 1.5 and vy[1] == f32(1.2999999523162842) and vy[7] == f32(0.09999994933605194)
+    assert max(y for _, y, _, _ in t) == f32(7.978700637817383)
+    assert t[14][1] == f32(3.078700065612793)
+    assert t[15][1:] == (f32(1.578700065612793), 0.0, -1.5)  # lands on the floor exactly at full speed
+    assert t[16][3] == 0.0  # the next step is blocked in every sub-step: vy * 0
+    assert pg_trace([eng.JUMP] * 17) == t  # holding jump in the air is no jump
+
+
+def test_procgen_air_control_is_0_97_vx_plus_0_015_dx():
+    t = pg_trace([eng.RIGHT_JUMP] * 3 + [eng.RIGHT] * 2)
+    assert [v for _, _, v, _ in t] == [
+        f32(0.1),  # take-off step: ground mixing
+        f32(0.1120000034570694),
+        f32(0.12364000827074051),
+        f32(0.134930819272995),
+        f32(0.14588290452957153),
+    ]
+    assert t[2][0] == f32(1.8356400728225708)
+
+
+def test_procgen_down_on_the_ground_stays():
+    assert pg_trace([eng.DOWN] * 3) == [(1.5, f32(1.578700065612793), 0.0, 0.0)] * 3
+
+
+def test_procgen_crates_are_one_way_platforms():
+    rows = ("A......A", "A......A", "A......A", "A..%...A", "A......A", "AAAAAAAA")
+    e = eng.CoinRunEngine(rows, physics="procgen")
+    e.reset(4, 3)  # under the crate: a jump goes through it and lands on it
+    e.step(eng.JUMP)
+    for _ in range(40):
+        e.step(eng.NOTHING)
+    assert e.y == f32(2.5 + eng.PG_CRATE_RSUM_Y) and e.vy == 0.0 and e.on_crate
+    e.step(eng.NOTHING)
+    assert e.supported
+    for _ in range(10):  # down drops through it
+        e.step(eng.DOWN)
+    assert e.y == f32(1.0 + eng.PG_RY)
+
+
+def test_procgen_trace_regression():
+    """20 000 random steps per level gave this trace when the fast path was written (docs/coinrun.md);
+    a shorter run keeps the test fast."""
+    import hashlib
+    import struct
+
+    from mo_lcs_envs.maps.coinrun_levels import LEVELS
+
+    h = hashlib.sha256()
+    for level in LEVELS.values():
+        e = eng.CoinRunEngine(level.rows, physics="procgen")
+        e.reset(*level.start)
+        for a in np.random.default_rng(1).integers(0, 7, 2000).tolist():
+            e.step(a)
+            h.update(struct.pack("<4f??", e.x, e.y, e.vx, e.vy, e.done, e.on_crate))
+            if e.done:
+                e.reset(*level.start)
+    assert h.hexdigest() == PG_TRACE_SHA256
+
+
+PG_TRACE_SHA256 = "cf8e9ccf6d5241ad136a9861a9a3030c911c67b2843a2771c048e9e662cd6dc1"

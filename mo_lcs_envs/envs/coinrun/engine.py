@@ -77,13 +77,32 @@ NOISE_VY_BASE = f32(0.8)
 NOISE_VY_SPAN = f32(0.2)
 NOISE_VX_SPAN = f32(0.25)
 
-# --- procgen variant -------------------------------------------------------------------------------------
-PROCGEN_HEIGHT = f32(1.157)
-PROCGEN_HALF_HEIGHT = f32(PROCGEN_HEIGHT / 2.0)
-PROCGEN_AIR_ACCEL = f32(0.015)
+# --- procgen variant (procgen's coinrun.cpp and basic-abstract-game.cpp, see docs/coinrun.md) ----------
+PG_RX = HALF  # agent->rx
+PG_RY = f32(0.5787)  # agent->ry: the box is 1 x 1.1574, centred on (x, y)
+PROCGEN_HALF_HEIGHT = PG_RY
+PROCGEN_HEIGHT = f32(2.0 * PG_RY)
+PG_MARGIN = f32(0.98)  # sub_step tests the corners at 0.98 rx, 0.98 ry
+PG_RX98 = f32(PG_MARGIN * PG_RX)
+PG_RY98 = f32(PG_MARGIN * PG_RY)
+PG_SUPPORT_DX = 0.5 - 0.01  # set_action_xy: the feet tested at (x -+ (rx - .01), y - (ry + .01)), in double
+PG_SUPPORT_DY = PG_RY + 0.01
+PG_TOUCH_RX = f32(PG_RX - f32(0.001))  # check_grid_collisions: the box shrunk by 0.001
+PG_TOUCH_RY = f32(PG_RY - f32(0.001))
+PG_GROUND_KEEP = f32(1.0 - MIX_RATE)  # update_agent_velocity on support: vx = 0.8 vx + 0.1 dx
+PG_GROUND_ACCEL = f32(MIX_RATE * MAX_SPEED)  # 0.1, also the speed below which vx is zeroed
+PG_AIR_MIX = f32(MIX_RATE * AIR_CONTROL)  # 0.03 in the air
+PG_AIR_KEEP = f32(1.0 - PG_AIR_MIX)  # 0.97
+PG_AIR_ACCEL = f32(PG_AIR_MIX * MAX_SPEED)  # 0.015, also the speed below which vx is zeroed
+PROCGEN_AIR_ACCEL = PG_AIR_ACCEL
 PROCGEN_MIN_SUBSTEPS = 4
-PROCGEN_SUBSTEP = 0.1  # at most this far per sub-step (cells), so no wall is ever skipped
-_EPS = 1e-4  # contact tolerance of the procgen box tests
+PG_CRATE_RSUM_Y = f32(HALF + PG_RY)  # crate.ry + agent.ry
+PG_CRATE_HX = f32(f32(HALF + PG_RX) + f32(-0.001))  # has_collision(agent, crate, -0.001)
+PG_CRATE_HY = f32(PG_CRATE_RSUM_Y + f32(-0.001))
+_PG_PCT = [0.0] + [f32(1.0 / k) for k in range(1, 16)]
+_PG_FRAC = [[]] + [[f32(c / k) for c in range(k + 1)] for k in range(1, 16)]
+_PG_XY = (0, 1)
+_PG_YX = (1, 0)
 
 # Padding of wall cells around the level, so that every lookup the physics makes is in range.
 PAD = 3
@@ -135,8 +154,20 @@ class CoinRunEngine:
             for r, c in terminal_coins:
                 self._terminal[self.index(c, self.height - 1 - r)] = 1
         self._coin = bytearray(self._coin_start)
+        self._special = bytearray(1 if (self._coin_start[i] or self._lethal[i]) else 0 for i in range(size))
+        self._has_crates = any(self._crate)
+        # procgen: a crate among the cells _pg_crates tests for an agent whose (int(x), int(y)) is this cell
+        self._crate_near = bytearray(size)
+        for i in range(size):
+            if self._crate[i]:
+                for ry in (-1, 0, 1):
+                    for rx in (-1, 0, 1):
+                        j = i + ry * self.stride + rx
+                        if 0 <= j < size:
+                            self._crate_near[j] = 1
         self.x = self.y = self.vx = self.vy = self.spring = 0.0
         self.supported = False
+        self.on_crate = False  # procgen's is_on_crate: landed on a crate in the last step
         self.dead = False
         self.done = False
         self.collected: list[tuple[int, int, str]] = []
@@ -185,21 +216,22 @@ class CoinRunEngine:
         """Puts the agent at rest in the cell ``(row, col)`` and restores every coin."""
         self.x, self.y = self.spawn_position(row, col)
         self.vx = self.vy = self.spring = 0.0
-        self.supported = False
+        self.supported = self.on_crate = False
         self.dead = self.done = False
         self.collected = []
         self._coin[:] = self._coin_start
 
     def key(self) -> tuple:
         """Everything the future depends on: the float32 state and the coins left (for searches)."""
-        return (self.x, self.y, self.vx, self.vy, self.spring, bytes(self._coin))
+        return (self.x, self.y, self.vx, self.vy, self.spring, self.on_crate, bytes(self._coin))
 
     def get_state(self) -> tuple:
-        return (self.x, self.y, self.vx, self.vy, self.spring, self.supported, self.dead, self.done,
-                bytes(self._coin))  # fmt: skip
+        return (self.x, self.y, self.vx, self.vy, self.spring, self.supported, self.on_crate, self.dead,
+                self.done, bytes(self._coin))  # fmt: skip
 
     def set_state(self, state: tuple) -> None:
-        self.x, self.y, self.vx, self.vy, self.spring, self.supported, self.dead, self.done, coins = state
+        (self.x, self.y, self.vx, self.vy, self.spring, self.supported, self.on_crate, self.dead, self.done,
+         coins) = state  # fmt: skip
         self._coin[:] = coins
         self.collected = []
 
@@ -348,103 +380,277 @@ class CoinRunEngine:
         return min(max(vx, -MAX_SPEED), MAX_SPEED), vy
 
     # ------------------------------------------------------------------ procgen
-    def _box_cells(self, x: float, y: float) -> tuple[range, range]:
-        """The cell columns and rows (y up) the procgen box centred on ``(x, y)`` overlaps."""
-        left, right = x - HALF + _EPS, x + HALF - _EPS
-        bottom, top = y - PROCGEN_HALF_HEIGHT + _EPS, y + PROCGEN_HALF_HEIGHT - _EPS
-        return range(math.floor(left), math.floor(right) + 1), range(math.floor(bottom), math.floor(top) + 1)
+    def _pg_corner_cols(self, x: float) -> tuple[int, int]:
+        slot = _SLOT
+        slot[0] = x - PG_RX98
+        a = int(slot[0])
+        slot[0] = x + PG_RX98
+        return a, int(slot[0])
 
-    def _box_hits(self, x: float, y: float, mask: bytearray) -> bool:
-        cols, rows = self._box_cells(x, y)
-        return any(mask[self.index(c, r)] for r in rows for c in cols)
+    def _pg_corner_rows(self, y: float) -> tuple[int, int]:
+        """Padded row offsets of the box corners' rows (procgen's ``0.98 * ry`` collision margin)."""
+        slot, stride = _SLOT, self.stride
+        slot[0] = y - PG_RY98
+        a = int(slot[0])
+        slot[0] = y + PG_RY98
+        return (a + PAD) * stride + PAD, (int(slot[0]) + PAD) * stride + PAD
 
-    def _on_ground(self, x: float, y: float, dropping: bool) -> bool:
-        """A wall (or, unless dropping, a crate whose top the feet rest on) right under the box."""
-        feet = y - PROCGEN_HALF_HEIGHT
-        below = math.floor(feet - 2 * _EPS)
-        if abs(feet - (below + 1)) > 2 * _EPS:
-            return False
-        cols, _ = self._box_cells(x, y)
-        for c in cols:
-            i = self.index(c, below)
-            if self._wall[i] or (self._crate[i] and not dropping):
-                return True
-        return False
+    def _pg_crates(
+        self, x: float, y: float, vy: float, ady: int, last_y: float, depth: int
+    ) -> tuple[float, float]:
+        """procgen's entity loop of a vertical ``sub_step`` for the crates (one-way platforms).
+
+        A crate overlapping the box (``has_collision`` with margin -0.001) blocks it only while the agent
+        falls (``vy < 0``), is not pressing down, and its feet were on or above the crate's top at the end
+        of the previous step (``last_agent_y``); then ``push_obj`` moves the agent onto the crate (a nested
+        ``sub_step``, depth at most 5) and zeroes ``vy`` (``coinrun.cpp`` ``is_blocked_ents``). Returns
+        ``(y, pushed)``; sets ``self._pg_pushed_vy`` semantics through the caller (``vy = 0`` if pushed).
+        """
+        if vy >= 0.0 or ady < 0:
+            return y, 0.0
+        slot, crate, stride = _SLOT, self._crate, self.stride
+        cx0 = int(x)
+        cy0 = int(y)
+        pushed = 0.0
+        for cy in (cy0 + 1, cy0, cy0 - 1):  # the only rows and columns a crate can overlap the box from
+            row = (cy + PAD) * stride + PAD
+            for cx in (cx0 - 1, cx0, cx0 + 1):
+                if not crate[row + cx]:
+                    continue
+                slot[0] = x - (cx + 0.5)
+                if not -PG_CRATE_HX < slot[0] < PG_CRATE_HX:
+                    continue
+                ccy = cy + 0.5
+                slot[0] = y - ccy
+                if not -PG_CRATE_HY < slot[0] < PG_CRATE_HY:
+                    continue
+                slot[0] = cy + 1.0 + PG_RY  # crate.y + crate.ry (exact) + agent.ry
+                if slot[0] > last_y:
+                    continue
+                self.on_crate = True
+                pushed = 1.0
+                if depth <= 4:
+                    d = y - ccy
+                    sign = 1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0)
+                    slot[0] = PG_CRATE_RSUM_Y * sign + ccy - y
+                    y, _ = self._pg_vertical(x, y, vy, slot[0], ady, last_y, depth + 1)
+                vy = 0.0  # push_obj zeroes vy, so the later crates of the loop never block
+                return y, pushed
+        return y, pushed
+
+    def _pg_vertical(
+        self, x: float, y: float, vy: float, dy: float, ady: int, last_y: float, depth: int
+    ) -> tuple[float, bool]:
+        """A general vertical ``sub_step`` (used for pushes and at crates; the hot loop inlines the rest)."""
+        slot, wall = _SLOT, self._wall
+        slot[0] = y + dy
+        ny = slot[0]
+        cl, cr = self._pg_corner_cols(x)
+        rb, rt = self._pg_corner_rows(ny)
+        blocked = wall[rb + cl] or wall[rb + cr] or wall[rt + cl] or wall[rt + cr]
+        if blocked:
+            if dy > 0.0:
+                slot[0] = ny + PG_RY
+                slot[0] = math.floor(slot[0]) - PG_RY
+            else:
+                slot[0] = ny - PG_RY
+                slot[0] = math.ceil(slot[0]) + PG_RY
+            ny = slot[0]
+        if self._has_crates:
+            ny, pushed = self._pg_crates(x, ny, vy, ady, last_y, depth)
+            if pushed:
+                blocked = True
+        return ny, bool(blocked)
 
     def _step_procgen(self, action: int) -> None:
-        dx, dy = _DX[action], _DY[action]
+        """One step of procgen's ``CoinRun::game_step`` (``coinrun.cpp`` + ``basic-abstract-game.cpp``)."""
+        dx, ady = _DX[action], _DY[action]
+        slot, wall, stride = _SLOT, self._wall, self.stride
         x, y, vx, vy = self.x, self.y, self.vx, self.vy
-        dropping = dy < 0
-        supported = self._on_ground(x, y, dropping)
-        if supported:
-            vx = f32(f32(GROUND_DECAY * vx) + GROUND_ACCEL * dx)
-            if dy > 0:  # procgen jumps as soon as jump is pressed on the ground
+        last_y = y  # last_agent_y: the agent's y at the end of the previous step
+        # -- CoinRun::set_action_xy: support = a wall under either foot or a crate landed on, and vy == 0
+        slot[0] = y - PG_SUPPORT_DY
+        row = (int(slot[0]) + PAD) * stride + PAD
+        slot[0] = x - PG_SUPPORT_DX
+        a = int(slot[0])
+        slot[0] = x + PG_SUPPORT_DX
+        support = (self.on_crate or wall[row + a] or wall[row + int(slot[0])]) and vy == 0.0
+        self.on_crate = False
+        if not support and ady > 0:
+            ady = 0  # no jump in the air
+        # -- CoinRun::update_agent_velocity
+        if support:
+            slot[0] = PG_GROUND_KEEP * vx
+            if dx:
+                slot[0] = slot[0] + PG_GROUND_ACCEL * dx
+            vx = slot[0]
+            if -PG_GROUND_ACCEL < vx < PG_GROUND_ACCEL:
+                vx = 0.0
+            if ady > 0:
                 vy = MAX_JUMP
                 if self.jump_noise is not None:
                     vx, vy = self._noisy_jump(vx)
             else:
-                vy = f32(vy - GRAVITY)
+                if ady < 0:
+                    slot[0] = vy + ady * 0.2
+                    vy = slot[0]
+                slot[0] = vy - GRAVITY
+                vy = slot[0]
         else:
-            vx = f32(vx + PROCGEN_AIR_ACCEL * dx)
-            vy = f32(vy - GRAVITY)
-        vx = min(max(vx, -MAX_SPEED), MAX_SPEED)
-        vy = min(max(vy, -MAX_JUMP), MAX_JUMP)
-        n = max(PROCGEN_MIN_SUBSTEPS, math.ceil(max(abs(vx), abs(vy)) / PROCGEN_SUBSTEP))
-        sx, sy = f32(vx / n), f32(vy / n)
-        landed = False
+            slot[0] = PG_AIR_KEEP * vx
+            if dx:
+                slot[0] = slot[0] + PG_AIR_ACCEL * dx
+            vx = slot[0]
+            if -PG_AIR_ACCEL < vx < PG_AIR_ACCEL:
+                vx = 0.0
+            slot[0] = vy - GRAVITY
+            vy = slot[0]
+        if vy > MAX_JUMP:
+            vy = MAX_JUMP
+        elif vy < -MAX_JUMP:
+            vy = -MAX_JUMP
+        # -- BasicAbstractGame::basic_step_object: n = max(4, int(4 |v|)) sub-steps of 1/n of the velocity
+        sq = vx * vx + vy * vy
+        if sq < 1.5:
+            n = 4
+        else:
+            slot[0] = vx * vx
+            sx2 = slot[0]
+            slot[0] = vy * vy
+            slot[0] = sx2 + slot[0]
+            n = int(math.sqrt(slot[0]) * 4.0)
+            if n < 4:
+                n = 4
+        pct = _PG_PCT[n]
+        if ady:
+            x_first = False
+        elif dx:
+            x_first = True
+        else:
+            x_first = abs(vx) >= abs(vy)  # procgen breaks an exact tie at random; x first here
+        axes = _PG_XY if x_first else _PG_YX
+        slot[0] = pct * vx
+        sx = slot[0]
+        slot[0] = pct * vy
+        sy = slot[0]
+        crate_near = self._crate_near if self._has_crates else None
+        slot[0] = x - PG_RX98
+        cl = int(slot[0])
+        slot[0] = x + PG_RX98
+        cr = int(slot[0])
+        slot[0] = y - PG_RY98
+        rb = (int(slot[0]) + PAD) * stride + PAD
+        slot[0] = y + PG_RY98
+        rt = (int(slot[0]) + PAD) * stride + PAD
+        free_x = free_y = 0
         for _ in range(n):
-            if sx != 0.0:
-                nx = f32(x + sx)
-                if self._box_hits(nx, y, self._wall):
-                    # stop flush against the wall
-                    nx = (
-                        f32(math.floor(nx + HALF - _EPS) - HALF)
-                        if sx > 0
-                        else f32(math.floor(nx - HALF + _EPS) + 1 + HALF)
-                    )
-                    sx = vx = 0.0
-                x = nx
-            if sy != 0.0:
-                ny = f32(y + sy)
-                if sy < 0.0:
-                    feet_before = y - PROCGEN_HALF_HEIGHT
-                    feet = ny - PROCGEN_HALF_HEIGHT
-                    floor_row = math.floor(feet)
-                    cols, _ = self._box_cells(x, ny)
-                    solid = False
-                    for c in cols:
-                        i = self.index(c, floor_row)
-                        if self._wall[i] or (
-                            self._crate[i] and not dropping and feet_before >= floor_row + 1 - _EPS
-                        ):
-                            solid = True
-                    if solid:
-                        ny = f32(floor_row + 1 + PROCGEN_HALF_HEIGHT)
-                        sy = vy = 0.0
-                        landed = True
-                elif self._box_hits(x, ny, self._wall):
-                    ny = f32(math.floor(ny + PROCGEN_HALF_HEIGHT - _EPS) - PROCGEN_HALF_HEIGHT)
-                    sy = vy = 0.0
+            hit_x = hit_y = False
+            for axis in axes:
+                if axis == 0 and sx != 0.0:
+                    # horizontal sub-step: blocked by walls only, then flush against the wall
+                    slot[0] = x + sx
+                    nx = slot[0]
+                    slot[0] = nx - PG_RX98
+                    ncl = int(slot[0])
+                    slot[0] = nx + PG_RX98
+                    ncr = int(slot[0])
+                    if wall[rb + ncl] or wall[rb + ncr] or wall[rt + ncl] or wall[rt + ncr]:
+                        if sx > 0.0:
+                            slot[0] = nx + HALF
+                            slot[0] = math.floor(slot[0]) - HALF
+                        else:
+                            slot[0] = nx - HALF
+                            slot[0] = math.ceil(slot[0]) + HALF
+                        nx = slot[0]
+                        if nx != x:
+                            cl, cr = self._pg_corner_cols(nx)
+                        hit_x = True
+                    else:
+                        cl, cr = ncl, ncr
+                    x = nx
+                    continue
+                # vertical sub-step (the x sub-step of a zero vx counts as one, as in procgen)
+                d = sy if axis == 1 else 0.0
+                if d != 0.0:
+                    slot[0] = y + d
+                    ny = slot[0]
+                    slot[0] = ny - PG_RY98
+                    nrb = (int(slot[0]) + PAD) * stride + PAD
+                    slot[0] = ny + PG_RY98
+                    nrt = (int(slot[0]) + PAD) * stride + PAD
+                else:
+                    ny, nrb, nrt = y, rb, rt
+                if wall[nrb + cl] or wall[nrb + cr] or wall[nrt + cl] or wall[nrt + cr]:
+                    if d > 0.0:
+                        slot[0] = ny + PG_RY
+                        slot[0] = math.floor(slot[0]) - PG_RY
+                    else:
+                        slot[0] = ny - PG_RY
+                        slot[0] = math.ceil(slot[0]) + PG_RY
+                    ny = slot[0]
+                    if ny != y:
+                        rb, rt = self._pg_corner_rows(ny)
+                    blocked = True
+                else:
+                    rb, rt = nrb, nrt
+                    blocked = False
                 y = ny
-            self._touch_box(x, y)
-            if self.done:
+                if (
+                    crate_near is not None
+                    and vy < 0.0
+                    and ady >= 0
+                    and crate_near[(int(y) + PAD) * stride + int(x) + PAD]
+                ):
+                    y2, pushed = self._pg_crates(x, y, vy, ady, last_y, 0)
+                    if pushed:
+                        blocked = True
+                        vy = sy = 0.0
+                        if y2 != y:
+                            y = y2
+                            rb, rt = self._pg_corner_rows(y)
+                if blocked:
+                    if axis == 0:
+                        hit_x = True
+                    else:
+                        hit_y = True
+            if not hit_x:
+                free_x += 1
+            if not hit_y:
+                free_y += 1
+            if hit_x and hit_y:
                 break
-        if landed and abs(vx) < GROUND_ACCEL and dx == 0:
-            vx = 0.0
+        if free_x != n:
+            slot[0] = vx * _PG_FRAC[n][free_x]
+            vx = slot[0]
+        if free_y != n:
+            slot[0] = vy * _PG_FRAC[n][free_y]
+            vy = slot[0]
         self.x, self.y, self.vx, self.vy = x, y, vx, vy
         self.spring = 0.0
-        self.supported = supported or landed
+        self.supported = bool(support)
+        # -- BasicAbstractGame::check_grid_collisions: the box shrunk by 0.001 touches coins and lava
+        slot[0] = x - PG_TOUCH_RX
+        c0 = int(slot[0])
+        slot[0] = x + PG_TOUCH_RX
+        c1 = int(slot[0])
+        slot[0] = y - PG_TOUCH_RY
+        r0 = int(slot[0])
+        slot[0] = y + PG_TOUCH_RY
+        r1 = int(slot[0])
+        special = self._special
+        for c in range(c0, c1 + 1):
+            for r in range(r0, r1 + 1):
+                i = (r + PAD) * stride + c + PAD
+                if special[i]:
+                    self._touch_cell(i)
 
-    def _touch_box(self, x: float, y: float) -> None:
-        cols, rows = self._box_cells(x, y)
-        for r in rows:
-            for c in cols:
-                i = self.index(c, r)
-                code = self._coin[i]
-                if code:
-                    self._coin[i] = 0
-                    self.collected.append((self.height - 1 - r, c, chr(code)))
-                    if self._terminal[i]:
-                        self.done = True
-                if self._lethal[i]:
-                    self.dead = self.done = True
+    def _touch_cell(self, i: int) -> None:
+        code = self._coin[i]
+        if code:
+            self._coin[i] = 0
+            cy, cx = divmod(i, self.stride)
+            self.collected.append((self.height - 1 - (cy - PAD), cx - PAD, chr(code)))
+            if self._terminal[i]:
+                self.done = True
+        if self._lethal[i]:
+            self.dead = self.done = True
