@@ -11,7 +11,7 @@ Two physics variants:
 - ``"coinrun2018"`` (default): the original engine. The jump spring charges while jump is held on the
   ground and the jump fires when it is *released*; two half-steps per step, each vertical then
   horizontal; crates are one-way platforms.
-- ``"procgen"``: procgen's CoinRun variant: the agent is a 1 x 1.157 box centred on ``(x, y)``, the jump
+- ``"procgen"``: procgen's CoinRun variant: the agent is a 1 x 1.1574 box centred on ``(x, y)``, the jump
   fires as soon as jump is pressed on the ground (so holding jump re-jumps on every landing), air
   acceleration 0.015, and the motion is split in at least 4 per-axis sub-steps. Crates stay one-way
   platforms so that the same levels mean the same thing under both physics.
