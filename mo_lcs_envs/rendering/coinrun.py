@@ -2,8 +2,10 @@
 
 As for the grid worlds (``rendering/grid.py``), the static part of a level (sky, walls and their
 surfaces, crates, lava, spikes, marker badges) is drawn once into a numpy ``uint8`` array and cached;
-each frame is one array copy plus small numpy blends for the coins still in the level and the agent, at
-its continuous position. pygame is imported lazily and only for the marker letters and the window.
+the coins still in the level are blended in only when one is collected (a second cached array), so a
+full-level frame is one array copy plus the agent: a pre-drawn ``uint8`` rectangle (cached per size) written
+at its continuous position, rounded to pixels. pygame is imported lazily and only for the marker letters
+and the window.
 """
 
 from __future__ import annotations
@@ -94,27 +96,69 @@ class CoinRunRenderer:
         self._static: np.ndarray | None = None
         self._view_static: np.ndarray | None = None
         self._sprites: dict[tuple[int, str], tuple[np.ndarray, np.ndarray]] = {}
+        self._agent_sprites: dict[int, dict[int, np.ndarray]] = {}  # height -> width -> sprite
+        self._agent_rows: dict[float, tuple[int, int, dict[int, np.ndarray]]] = {}
+        self._rows_physics: str | None = None
         self._with_coins: np.ndarray | None = None
         self._coins_key: bytes | None = None
+        self._inset = AGENT_INSET_FRACTION * cell_size
+        self._frame_width = self.shape[1]
         self._window: Any = None
         self._clock: Any = None
 
     # ------------------------------------------------------------------ public API
     def rgb_array(self, engine: eng.CoinRunEngine) -> np.ndarray:
         """A fresh ``uint8`` frame of the whole level, ``(H * cell_size, W * cell_size, 3)``."""
-        if self._static is None:
-            self._static = self._draw_static(self.rows, self.cell_size, self.markers)
-        # The coins change only when one is collected: cache the level with its coins drawn, so that a
-        # frame is one copy and the agent's rectangle.
+        # The per-step path. The coins change only when one is collected: the level with its coins drawn
+        # is cached, so that a frame is one copy and the agent's rectangle. The agent's geometry is
+        # ``_draw_agent``'s with ``pad = 0`` and ``origin = (0, 0)``, the same float arithmetic; its rows
+        # are cached per ``y`` (a few dozen heights: standing, jumping), its columns computed.
         coins = engine.coin_state()
         with_coins = self._with_coins
-        if with_coins is None or self._coins_key != coins:
-            with_coins = self._static.copy()
-            self._draw_coins(with_coins, engine, self.cell_size, 0)
-            self._with_coins, self._coins_key = with_coins, coins
+        if with_coins is None or coins != self._coins_key:
+            with_coins = self._cache_coins(engine, coins)
         frame = with_coins.copy()
-        self._draw_agent(frame, engine, self.cell_size, 0)
+        x, y = engine.corner()
+        rows = self._agent_rows.get(y) if engine.physics == self._rows_physics else None
+        if rows is None:
+            rows = self._cache_agent_rows(engine, y)
+        y0, y1, sprites = rows
+        size, inset = self.cell_size, self._inset
+        x0 = round(x * size + inset)
+        x1 = round((x + 1) * size - inset)
+        if x0 < 0:
+            x0 = 0
+        if x1 > self._frame_width:
+            x1 = self._frame_width
+        if x1 > x0 and y1 > y0:
+            sprite = sprites.get(x1 - x0)
+            if sprite is None:
+                sprite = sprites[x1 - x0] = self._agent_sprite(y1 - y0, x1 - x0)
+            frame[y0:y1, x0:x1] = sprite
         return frame
+
+    def _cache_agent_rows(
+        self, engine: eng.CoinRunEngine, y: float
+    ) -> tuple[int, int, dict[int, np.ndarray]]:
+        """The agent's clipped pixel rows ``y0:y1`` at ``y`` and its sprites of that height, by width."""
+        if engine.physics != self._rows_physics or len(self._agent_rows) >= 4096:
+            self._agent_rows, self._rows_physics = {}, engine.physics
+        box_h = float(eng.PROCGEN_HEIGHT) if engine.physics == "procgen" else 1.0
+        size = self.cell_size
+        y0 = max(round((self.height - y - box_h) * size), 0)
+        y1 = min(round((self.height - y) * size), self.shape[0])
+        rows = y0, y1, self._agent_sprites.setdefault(y1 - y0, {})
+        self._agent_rows[y] = rows
+        return rows
+
+    def _cache_coins(self, engine: eng.CoinRunEngine, coins: bytes) -> np.ndarray:
+        if self._static is None:
+            self._static = self._draw_static(self.rows, self.cell_size, self.markers)
+        with_coins = self._static.copy()
+        self._draw_coins(with_coins, engine, self.cell_size, 0)
+        with_coins.setflags(write=False)
+        self._with_coins, self._coins_key = with_coins, coins
+        return with_coins
 
     def agent_view(self, engine: eng.CoinRunEngine) -> np.ndarray:
         """A 64x64x3 ``uint8`` view centred on the agent (8 cells across; outside the level is wall)."""
@@ -165,6 +209,15 @@ class CoinRunRenderer:
             )
         return self._sprites[key]
 
+    def _agent_sprite(self, h: int, w: int) -> np.ndarray:
+        """The agent's ``h x w`` rectangle: outlined, filled (no fill when it is too thin for one)."""
+        sprite = np.empty((h, w, 3), dtype=np.uint8)
+        sprite[...] = AGENT_OUTLINE_COLOUR
+        if w > 2 and h > 2:
+            sprite[1:-1, 1:-1] = AGENT_COLOUR
+        sprite.setflags(write=False)
+        return sprite
+
     def _draw_dynamic(
         self,
         frame: np.ndarray,
@@ -214,9 +267,11 @@ class CoinRunRenderer:
         y1 = round((self.height - y + pad) * size) - top0
         x0, x1, y0, y1 = max(x0, 0), min(x1, fw), max(y0, 0), min(y1, fh)
         if x1 > x0 and y1 > y0:
-            frame[y0:y1, x0:x1] = AGENT_OUTLINE_COLOUR
-            if x1 - x0 > 2 and y1 - y0 > 2:
-                frame[y0 + 1 : y1 - 1, x0 + 1 : x1 - 1] = AGENT_COLOUR
+            sprites = self._agent_sprites.setdefault(y1 - y0, {})
+            sprite = sprites.get(x1 - x0)
+            if sprite is None:
+                sprite = sprites[x1 - x0] = self._agent_sprite(y1 - y0, x1 - x0)
+            frame[y0:y1, x0:x1] = sprite
 
     def _draw_static(
         self,

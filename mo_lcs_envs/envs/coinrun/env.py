@@ -267,6 +267,9 @@ class CoinRunBase(gym.Env):
         return self._observation(), reward, terminated, truncated and not terminated, self._info()
 
     def render(self):
+        renderer = self._renderer
+        if renderer is not None and self.render_mode == "rgb_array":
+            return renderer.rgb_array(self.engine)  # the per-step path, after the first frame
         if self.render_mode is None:
             gym.logger.warn(
                 "render() was called without a render_mode; pass render_mode='rgb_array' or 'human'"
