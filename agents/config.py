@@ -9,10 +9,12 @@ derives a variant.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
 SELECTIONS = ("roulette", "tournament")
+SCALARISATIONS = ("linear", "tchebycheff")
 
 
 def _check(config: Any) -> None:
@@ -184,8 +186,10 @@ class MOXCSConfig:
     p_hash: float = 0.1
     """`P_#`: probability of a don't-care '#' per bit when covering (0.1: specific covering rules, which
     the GA generalises; with 0.33 Maze5 stayed below 80 % %OP at 400 problems in the seeds tried)."""
-    p_i: float = 0.0
-    """`p_I`: initial prediction (every objective) of a covering classifier."""
+    p_i: float | tuple[float, ...] = 0.0
+    """`p_I`: initial prediction of a covering classifier, one value for every objective, or a tuple
+    with one per objective (e.g. optimistic on a reward objective and pessimistic on a time cost, so
+    that untried actions attract the weights that value the reward and not those that value time)."""
     epsilon_i: float = 0.0
     """`epsilon_I`: initial prediction error (every objective) of a covering classifier."""
     f_i: float = 0.01
@@ -207,6 +211,12 @@ class MOXCSConfig:
     """`s_0` of §4.2.2: the largest covering spread of an interval and the largest mutation step."""
     normalise: bool = True
     """§4.2.1: normalise each objective's prediction array to [0, 1] before the weighted sum (eq 4.1)."""
+    scalarisation: str = "linear"
+    """How a weight ranks the (normalised) predicted return vectors of its actions, in action selection,
+    in the payoff target ``a*`` (eq 4.2) and in ``act``: `"linear"`, the weighted sum of eq 4.1 (the
+    thesis), or `"tchebycheff"`, MOEA/D's other decomposition, ``-(max_o lambda_o (1 - x_o) + 0.01
+    sum_o (1 - x_o))`` (augmented Tchebycheff towards the best payoff seen); it reaches points of a
+    concave front (Deep Sea Treasure), which no linear weight prefers."""
     neighbour_update: bool = False
     """§4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a neighbour the
     child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""
@@ -217,6 +227,14 @@ class MOXCSConfig:
         _check(self)
         if not (isinstance(self.n_weights, int) and self.n_weights >= 1):
             raise ValueError(f"MOXCSConfig.n_weights is out of range: {self.n_weights!r}")
+        if isinstance(self.p_i, list | tuple):
+            if not (self.p_i and all(isinstance(v, int | float) and math.isfinite(v) for v in self.p_i)):
+                raise ValueError(f"MOXCSConfig.p_i must be a number or a tuple of numbers, got {self.p_i!r}")
+            object.__setattr__(self, "p_i", tuple(float(v) for v in self.p_i))  # lists from a saved file
+        if self.scalarisation not in SCALARISATIONS:
+            raise ValueError(
+                f"MOXCSConfig.scalarisation must be one of {SCALARISATIONS}, got {self.scalarisation!r}"
+            )
         if not (isinstance(self.n_neighbours, int) and 1 <= self.n_neighbours <= self.n_weights):
             raise ValueError(f"MOXCSConfig.n_neighbours must be in [1, n_weights], got {self.n_neighbours!r}")
 

@@ -72,9 +72,10 @@ class MOXCS(VectorLCSAgent):
         seed: seeds the agent's one ``np.random.Generator``.
         action_names: names shown by ``rules()``/``explain()`` (else read from the env if it has them).
 
-    ``act(obs, weights)`` serves any linear preference: every weight's classifiers predict the return
-    vector of each action under that weight's policy, and the action whose predicted vector is best for
-    ``weights`` (``weights @ PA``) is taken. For a learned weight this is the thesis' greedy choice.
+    ``act(obs, weights)`` serves any preference: every weight's classifiers predict the return vector of
+    each action under that weight's policy, and the action whose predicted vector is best for
+    ``weights`` (``weights @ PA``, or its Tchebycheff value with ``scalarisation="tchebycheff"``) is
+    taken.
     """
 
     config_class = MOXCSConfig
@@ -105,12 +106,18 @@ class MOXCS(VectorLCSAgent):
         return actions[ok], flat[ok]
 
     def act(self, obs: Any, weights: Any = None) -> int:
-        """The greedy action for the linear preference ``weights`` (default: equal weights)."""
+        """The greedy action for the preference ``weights`` (default: equal weights): the advocated action
+        whose predicted return vector scores best: the largest ``weights @ v`` (linear; the raw returns, as
+        the evaluation protocol weighs them) or the best Tchebycheff value of the normalised vector
+        (``scalarisation="tchebycheff"``, as the weights learn)."""
         w = self._check_weights(weights)
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
             return 0
-        return int(actions[int(np.argmax(vectors @ w))])
+        if self.config.scalarisation == "linear":
+            # A preference over the raw returns, as the evaluation protocol scores it (%OP).
+            return int(actions[int(np.argmax(vectors @ w))])
+        return int(actions[int(np.argmax(self.core.score(vectors, w)))])
 
     def predict_front(self, obs: Any) -> np.ndarray:
         """The non-dominated predicted return vectors in ``obs``, ``(k, reward_dim)``, sorted by the first

@@ -24,16 +24,20 @@ def xcs_agent(n_problems=20):
     return agent, env
 
 
-def moxcs_agent(env_id="MOMaze4-v0", n_problems=10):
+def moxcs_agent(env_id="MOMaze4-v0", n_problems=10, **changes):
     env = gym.make(env_id)
-    cfg = MOXCSConfig(n=500, n_weights=3, n_neighbours=2, theta_ga=5)
+    cfg = MOXCSConfig(n=500, n_weights=3, n_neighbours=2, theta_ga=5, **changes)
     agent = MOXCS(env.observation_space, env.action_space, config=cfg, seed=1)
     agent.learn(env, n_problems)
     return agent, env
 
 
-@pytest.mark.parametrize("make", [xcs_agent, moxcs_agent, lambda: moxcs_agent("MODeepSeaTreasure-v0")],
-                         ids=["xcs", "moxcs", "moxcs-interval"])  # fmt: skip
+TCHEBYCHEFF = {"scalarisation": "tchebycheff", "p_i": (5.0, -3.0)}
+
+
+@pytest.mark.parametrize("make", [xcs_agent, moxcs_agent, lambda: moxcs_agent("MODeepSeaTreasure-v0"),
+                                  lambda: moxcs_agent("MODeepSeaTreasure-v0", **TCHEBYCHEFF)],
+                         ids=["xcs", "moxcs", "moxcs-interval", "moxcs-tchebycheff"])  # fmt: skip
 def test_save_load_round_trip_continues_identically(make, tmp_path):
     agent, env = make()
     path = tmp_path / "agent.npz"

@@ -224,6 +224,51 @@ def test_normalised_scalarisation_eq_4_1():
     assert core.scalarise(pa)[0].tolist() == pytest.approx([0.5 * 0.5 + 0.5 * 0.5, 0.5 * 1.0 + 0.0])
 
 
+@pytest.mark.parametrize("ops", ["python", "compiled"])
+def test_tchebycheff_scalarisation_prefers_a_concave_point(ops):
+    """Augmented Tchebycheff (``scalarisation="tchebycheff"``): -(max_o w_o (1 - x_o) + 0.01 sum_o (1 - x_o))
+    on the normalised vectors. On the concave front A = (10, 0), B = (4, 4), C = (0, 10) (range [0, 10]),
+    no linear weight prefers B; (0.5, 0.5) in Tchebycheff does."""
+    from agents.lcs import steps
+
+    module = steps.PYTHON if ops == "python" else steps.COMPILED
+    pa = np.array([[[10.0, 0.0], [4.0, 4.0], [0.0, 10.0]]] * 2)
+    weights = np.array([[0.5, 0.5], [0.9, 0.1]])
+    lo, hi = np.array([0.0, 0.0]), np.array([10.0, 10.0])
+    linear = module.scalarise(pa, weights, lo, hi, True, False)
+    assert linear[0].tolist() == pytest.approx([0.5, 0.4, 0.5])
+    tch = module.scalarise(pa, weights, lo, hi, True, True)
+    assert tch[0].tolist() == pytest.approx([-(0.5 + 0.01), -(0.3 + 0.012), -(0.5 + 0.01)])
+    assert tch[1].tolist() == pytest.approx([-(0.1 + 0.01), -(0.54 + 0.012), -(0.9 + 0.01)])
+    assert int(module.best(tch[0])) == 1 and int(module.best(tch[1])) == 0
+    # The core's Python helper (explain, targets, act) agrees with the kernel.
+    core = make_core(
+        spaces.MultiBinary(2), n_actions=3, config=MOXCSConfig(n=100, scalarisation="tchebycheff"),
+        weights=weights, neighbours=np.array([[0, 1], [1, 0]]), normalise=True,
+    )  # fmt: skip
+    core.lo, core.hi = lo, hi
+    np.testing.assert_allclose(core.scalarise(pa), tch)
+
+
+def test_per_objective_initial_prediction(path):
+    """A tuple ``p_I`` gives covering classifiers one initial prediction per objective."""
+    cfg = MOXCSConfig(n=100, n_weights=2, n_neighbours=1, p_hash=0.0, p_i=(20.0, -10.0))
+    w = np.array([[0.0, 1.0], [1.0, 0.0]])
+    core = make_core(
+        spaces.MultiBinary(2), n_actions=2, config=cfg, weights=w, neighbours=np.array([[0], [1]])
+    )
+    raw, x = core.encode(np.array([0, 1]))
+    idx = core.match_set(raw, x, cover=True)
+    assert len(idx) == 4 and core.pop.p[idx].tolist() == [[20.0, -10.0]] * 4
+    assert MOXCSConfig(p_i=[1, 2]).p_i == (1.0, 2.0)  # a list (a saved file's JSON) becomes a tuple
+    with pytest.raises(ValueError, match="p_i"):
+        MOXCSConfig(p_i=())
+    with pytest.raises(ValueError, match="p_i"):
+        MOXCSConfig(p_i=(1.0, float("nan")))
+    with pytest.raises(ValueError, match="scalarisation"):
+        MOXCSConfig(scalarisation="chebyshev")
+
+
 # ---------------------------------------------------------------------------------------------- update
 def test_update_set_hand_values(path):
     """MAM updates then fitness, beta = 0.2, eps0 = 0.5, alpha = 0.1, nu = 5."""

@@ -58,13 +58,15 @@ def test_config_presets_and_validation():
         ("MODeepSeaTreasure-v0", {}),
         ("MODeepSeaTreasureCorridor-v0", {}),
         ("MOTriFinalMaze-v0", {}),
+        ("MODeepSeaTreasure-v0", {"scalarisation": "tchebycheff", "p_i": (0.0, -5.0)}),
     ],
-    ids=["maze4", "dst-interval", "dstc", "tri-final"],
+    ids=["maze4", "dst-interval", "dstc", "tri-final", "dst-tchebycheff"],
 )
 def test_moxcs_smoke(env_id, kwargs):
-    env = gym.make(env_id, **kwargs)
+    env = gym.make(env_id)
     k = env.unwrapped.reward_dim
-    agent = MOXCS(env.observation_space, env.action_space, reward_dim=k, config=MOXCSConfig(n=600), seed=0)
+    cfg = MOXCSConfig(n=600, **kwargs)
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=k, config=cfg, seed=0)
     history = agent.learn(env, 10)
     assert len(history.steps) == 10 and len(history.exploit_weight) == 10
     obs, _ = env.reset(seed=0)

@@ -26,8 +26,12 @@ HASH = 2  # the gene of a don't-care bit '#'
 
 # Indices of the parameter vector.
 (BETA, ALPHA, EPS0, NU, THETA_GA, CHI, MU, THETA_DEL, DELTA, THETA_SUB, P_HASH, P_I, EPS_I, F_I, TAU,
- S_0, N_MAX, GA_SUB, AS_SUB, TOURNAMENT, NEIGHBOUR, THETA_MNA, NORM_ERR) = range(23)  # fmt: skip
-N_PARAMS = 23
+ S_0, N_MAX, GA_SUB, AS_SUB, TOURNAMENT, NEIGHBOUR, THETA_MNA, NORM_ERR, TCHEBY) = range(24)  # fmt: skip
+N_PARAMS = 24
+
+RHO = 0.01
+"""Weight of the augmentation term of the Tchebycheff scalarisation (``scalarise``): it breaks the
+ties of the max between weakly dominated vectors (Steuer & Choo's augmented Tchebycheff)."""
 
 COMPILE = bool(globals().get("COMPILE", False))
 """True in the copy :mod:`agents.lcs.steps` loads for numba (it sets the name before this code runs)."""
@@ -250,6 +254,17 @@ def match(P, x, R):
 
 
 @jit
+def initial_prediction(prm, k):
+    """``p_I`` of a covering classifier: one value for every objective, or, when the parameter vector
+    carries ``k`` more entries after the named ones (``steps.params``), one per objective."""
+    out = np.full(k, prm[P_I])
+    if prm.shape[0] == N_PARAMS + k:
+        for o in range(k):
+            out[o] = prm[N_PARAMS + o]
+    return out
+
+
+@jit
 def match_cover(P, raw, x, t, n_weights, n_actions, prm, rng, R):
     """GENERATE MATCH SET with covering: until every weight's match set advocates ``theta_mna``
     actions, cover one missing action of the first short weight, then delete. Returns the match set
@@ -282,8 +297,8 @@ def match_cover(P, raw, x, t, n_weights, n_actions, prm, rng, R):
                 m += 1
         act = missing[below(rng, m)]
         ca, cb = planes_of(cover_genes(raw, R, prm, rng), R, width)
-        add(P, ca, cb, act, short, np.full(k, prm[P_I]), np.full(k, prm[EPS_I]), np.full(k, prm[F_I]),
-            t, 1.0)  # fmt: skip
+        add(P, ca, cb, act, short, initial_prediction(prm, k), np.full(k, prm[EPS_I]),
+            np.full(k, prm[F_I]), t, 1.0)  # fmt: skip
         delete(P, prm, rng)
         idx = match(P, x, R)
 
@@ -564,21 +579,33 @@ def learn_set(P, idx, uids, targets, raw, t, prm, rng, R, n_actions, weights, ne
 
 
 @jit
-def scalarise(pa, weights, lo, hi, normalise):
-    """``PA_lambda[w, a]`` (eq 4.1): each objective normalised by the payoff range seen so far (when
-    ``normalise``), then weighted by ``lambda^w``; NaN where no classifier advocates ``a``."""
+def scalarise(pa, weights, lo, hi, normalise, tcheby):
+    """``PA_lambda[w, a]``: each objective normalised by the payoff range seen so far (when
+    ``normalise``), then scalarised by ``lambda^w``; NaN where no classifier advocates ``a``.
+
+    Linear (eq 4.1): ``sum_o lambda_o x_o``. Tchebycheff (MOEA/D's other decomposition, ``tcheby``):
+    ``-(max_o lambda_o d_o + RHO sum_o d_o)`` with ``d_o = z_o - x_o`` the shortfall from the best
+    payoff seen (``z = 1`` after normalisation, else ``hi``); it can prefer points of a concave front,
+    which no linear weight does."""
     n_w, n_a, k = pa.shape
     span = payoff_range(lo, hi)
     out = np.empty((n_w, n_a))
     for w in range(n_w):
         for a in range(n_a):
             v = 0.0
+            worst = -np.inf
+            total = 0.0
             for o in range(k):
                 x = pa[w, a, o]
                 if normalise:
                     x = (x - (lo[o] if math.isfinite(lo[o]) else 0.0)) / span[o]
-                v = weights[w, o] * x if o == 0 else v + weights[w, o] * x
-            out[w, a] = v
+                if tcheby:
+                    d = (1.0 if normalise else (hi[o] if math.isfinite(hi[o]) else 0.0)) - x
+                    worst = max(worst, weights[w, o] * d)
+                    total += d
+                else:
+                    v = weights[w, o] * x if o == 0 else v + weights[w, o] * x
+            out[w, a] = -(worst + RHO * total) if tcheby else v
     return out
 
 
@@ -617,7 +644,7 @@ def step(P, R, prm, rng, raw, x, t, explore, weight, p_explore, gamma, normalise
                 present[a] = True
                 n_present += 1
                 break
-    scores = scalarise(pa, weights, lo, hi, normalise)
+    scores = scalarise(pa, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
     if n_present == 0:
         action = below(rng, n_actions)
     elif explore and uniform(rng) < p_explore:

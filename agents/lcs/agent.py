@@ -81,6 +81,9 @@ class LCSAgent:
             config = self.config_class()
         if not isinstance(config, self.config_class):
             raise TypeError(f"config must be a {self.config_class.__name__}, got {type(config).__name__}")
+        p_i = getattr(config, "p_i", 0.0)
+        if isinstance(p_i, tuple) and len(p_i) != reward_dim:
+            raise ValueError(f"config.p_i has {len(p_i)} values for {reward_dim} objective(s): {p_i!r}")
         if not isinstance(action_space, spaces.Discrete):
             raise TypeError(
                 f"{type(self).__name__} needs a Discrete action space, not {type(action_space).__name__} "

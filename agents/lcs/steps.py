@@ -54,8 +54,10 @@ from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read th
     NU,
     P_HASH,
     P_I,
+    RHO,
     S_0,
     TAU,
+    TCHEBY,
     THETA_DEL,
     THETA_GA,
     THETA_MNA,
@@ -65,18 +67,22 @@ from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read th
 
 
 def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
-    """The config as the float vector the operators read (indices above)."""
-    out = np.zeros(N_PARAMS)
+    """The config as the float vector the operators read (indices above); a per-objective ``p_I`` (a
+    tuple) follows the named entries, one value per objective (``_operators.initial_prediction``)."""
+    per_objective = np.atleast_1d(np.asarray(cfg.p_i, dtype=np.float64))
+    out = np.zeros(N_PARAMS + (per_objective.size if np.ndim(cfg.p_i) else 0))
     for index, value in (
         (BETA, cfg.beta), (ALPHA, cfg.alpha), (EPS0, cfg.epsilon_0), (NU, cfg.nu),
         (THETA_GA, cfg.theta_ga), (CHI, cfg.chi), (MU, cfg.mu), (THETA_DEL, cfg.theta_del),
-        (DELTA, cfg.delta), (THETA_SUB, cfg.theta_sub), (P_HASH, cfg.p_hash), (P_I, cfg.p_i),
+        (DELTA, cfg.delta), (THETA_SUB, cfg.theta_sub), (P_HASH, cfg.p_hash), (P_I, per_objective[0]),
         (EPS_I, cfg.epsilon_i), (F_I, cfg.f_i), (TAU, cfg.tau), (S_0, cfg.s_0), (N_MAX, cfg.n),
         (GA_SUB, cfg.do_ga_subsumption), (AS_SUB, cfg.do_action_set_subsumption),
         (TOURNAMENT, cfg.selection == "tournament"), (NEIGHBOUR, getattr(cfg, "neighbour_update", False)),
         (THETA_MNA, theta_mna), (NORM_ERR, normalise_errors),
+        (TCHEBY, getattr(cfg, "scalarisation", "linear") == "tchebycheff"),
     ):  # fmt: skip
         out[index] = float(value)
+    out[N_PARAMS:] = per_objective if np.ndim(cfg.p_i) else []
     return out
 
 
