@@ -3,6 +3,8 @@
     python benchmarks/bench_lcs_tasks.py coinrun-xcs --seeds 5 --workers 2
     python benchmarks/bench_lcs_tasks.py coinrun-moxcs --seeds 5 --workers 2
     python benchmarks/bench_lcs_tasks.py mountaincar-moxcs --seeds 10 --workers 2
+    python benchmarks/bench_lcs_tasks.py dst-moxcs --seeds 10 --workers 2
+    python benchmarks/bench_lcs_tasks.py mountaincar-xcs --seeds 10 --workers 2 --tests 5
     python benchmarks/bench_lcs_tasks.py coinrun-xcs --set p_explore=1.0 --set theta_ga=25   # a variant
 
 Tasks (issue 5, acceptance):
@@ -21,6 +23,15 @@ Tasks (issue 5, acceptance):
   problems; a greedy episode (1000 steps at most) for each weight (time, throttle) of [1, 0],
   [0.5, 0.5], [0, 1]. Target: >= 8 of 10 seeds reach the goal for all three weights, with the
   zero-throttle counts ordered by weight.
+- ``mountaincar-xcs``: ``XCS`` (``XCSConfig.thesis_mountain_car()``) on ``MOMountainCarZeroThrottle-v0``
+  scalarised to steps (``LinearReward`` (1, 0)) with the discretising and binary wrappers, 200
+  problems; then ``--tests`` greedy episodes (1000 steps at most, 1000 = no goal) from random starts.
+  A seed's figure is its median steps-to-goal. Target: the median over seeds <= 160.
+- ``dst-moxcs``: ``MOXCS`` with interval conditions on ``MODeepSeaTreasure-v0`` (the thesis' treasure
+  values), ``DST_WEIGHTS`` learned weights, for 3000 problems, once with each ``scalarisation``
+  (the "levels" ``linear`` and ``tchebycheff``); then a greedy episode from (0, 0) for each of 101
+  evaluation weights (time, treasure) and each learned weight. A seed's figure is the number of the 10
+  treasures some weight reaches. Target: all 10 (every seed).
 
 Every run prints one line per seed and the measured figure against the target. Seeds run in
 ``--workers`` processes (at most 2 on the shared machine).
@@ -36,6 +47,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from mo_gymnasium.wrappers import LinearReward
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
@@ -178,10 +190,91 @@ def mountaincar_moxcs_seed(
     }
 
 
+# ---------------------------------------------------------------------------------- Mountain Car XCS
+MC_XCS_TARGET_STEPS = 160
+
+
+def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """One seed: learn, then ``tests`` greedy episodes; the seed solves when its median is <= 160."""
+
+    def make() -> gym.Env:
+        return LinearReward(mountain_car_env(), weight=np.array([1.0, 0.0]))
+
+    env = make()
+    agent = XCS(
+        env.observation_space, env.action_space, _config(XCSConfig.thesis_mountain_car(), overrides), seed
+    )
+    t0 = time.perf_counter()
+    agent.learn(env, problems)
+    test_env, steps = make(), []
+    for k in range(tests):
+        obs, _ = test_env.reset(seed=10_000 + 100 * seed + k)
+        n, term = 0, False
+        while n < MC_MAX_STEPS:
+            obs, _r, term, trunc, _ = test_env.step(agent.act(obs))
+            n += 1
+            if term or trunc:
+                break
+        steps.append(n if term else MC_MAX_STEPS)
+    median = float(np.median(steps))
+    return {
+        "level": level,
+        "seed": seed,
+        "solved": int(median <= MC_XCS_TARGET_STEPS),
+        "tests": 1,
+        "median_steps": median,
+        "steps": steps,
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
+
+
+# ---------------------------------------------------------------------------- Deep Sea Treasure MOXCS
+DST_PROBLEMS = 3000
+DST_WEIGHTS = 21
+
+
+def dst_config(scalarisation: str) -> MOXCSConfig:
+    """Interval MOXCS for DST: covering spread s_0 = 2, no exploit problems, 21 weights (N = 30,000),
+    p_explr = 0.5 (with 1.0 the far treasures are rarely met from (0, 0))."""
+    return MOXCSConfig(n=30_000, n_weights=DST_WEIGHTS, s_0=2, p_explore=0.5, explore_exploit=False,
+                       scalarisation=scalarisation)  # fmt: skip
+
+
+def dst_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """One seed: learn, then which treasure each evaluation and each learned weight reaches from (0, 0)."""
+    env, test_env = gym.make("MODeepSeaTreasure-v0"), gym.make("MODeepSeaTreasure-v0")
+    agent = MOXCS(
+        env.observation_space, env.action_space, config=_config(dst_config(level), overrides), seed=seed
+    )
+    t0 = time.perf_counter()
+    agent.learn(env, problems)
+    reached: dict[float, list[float]] = {}
+    weights = [np.array([w, 1.0 - w]) for w in np.linspace(0, 1, 101)] + list(agent.weights)
+    for w in weights:
+        obs, _ = test_env.reset(seed=0, options={"start": (0, 0)})
+        treasure, done = 0.0, False
+        while not done:
+            obs, r, term, trunc, _ = test_env.step(agent.act(obs, w))
+            treasure = max(treasure, float(r[1]))
+            done = term or trunc
+        reached.setdefault(treasure, []).append(round(float(w[0]), 2))
+    treasures = sorted(float(t) for t in test_env.unwrapped.treasures)
+    return {
+        "level": level,
+        "seed": seed,
+        "solved": sum(t in reached for t in treasures),
+        "tests": len(treasures),
+        "time_weights_per_treasure": {t: (min(v), max(v), len(v)) for t, v in sorted(reached.items())},
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
+
+
 TASKS = {
     "coinrun-xcs": (coinrun_xcs_seed, COINRUN_LEVELS, COINRUN_XCS_PROBLEMS, COINRUN_XCS_TARGET),
     "coinrun-moxcs": (coinrun_moxcs_seed, COINRUN_LEVELS, COINRUN_MOXCS_PROBLEMS, COINRUN_MOXCS_TARGET),
     "mountaincar-moxcs": (mountaincar_moxcs_seed, ("MountainCar",), MC_PROBLEMS, MC_TARGET_SEEDS / 10),
+    "mountaincar-xcs": (mountaincar_xcs_seed, ("MountainCar",), MC_PROBLEMS, MC_XCS_TARGET_STEPS),
+    "dst-moxcs": (dst_moxcs_seed, ("linear", "tchebycheff"), DST_PROBLEMS, 1.0),
 }
 
 
@@ -220,6 +313,9 @@ def run_task(
         tests_total = sum(r["tests"] for r in level["seeds"])
         level["share"] = solved / tests_total if tests_total else 0.0
         level["met"] = level["share"] >= target
+        if task == "mountaincar-xcs":  # the target is on the median over seeds, in steps
+            level["median_steps"] = float(np.median([r["median_steps"] for r in level["seeds"]]))
+            level["met"] = level["median_steps"] <= target
     return out
 
 
@@ -253,10 +349,15 @@ def main() -> None:
     for name, level in out.items():
         for r in level["seeds"]:
             print(" ", {k: v for k, v in r.items() if k != "level"})
-        print(
-            f"{name}: solved share {100 * level['share']:.1f} % "
-            f"(target >= {100 * level['target']:.0f} %): {'met' if level['met'] else 'NOT met'}"
-        )
+        verdict = "met" if level["met"] else "NOT met"
+        if "median_steps" in level:
+            print(
+                f"{name}: median steps-to-goal {level['median_steps']:.1f} (target <= {level['target']}): {verdict}"
+            )
+        else:
+            print(
+                f"{name}: solved share {100 * level['share']:.1f} % (target >= {100 * level['target']:.0f} %): {verdict}"
+            )
     print(f"wall time {time.perf_counter() - t0:.0f} s")
 
 

@@ -1,4 +1,4 @@
-"""Issue 5's CoinRun and Mountain Car learning checks for XCS and MOXCS (slow; the figures are measured
+"""Issue 5's CoinRun, Mountain Car and Deep Sea Treasure learning checks for XCS and MOXCS (slow; the figures are measured
 by ``benchmarks/bench_lcs_tasks.py``, which these tests drive and whose per-seed lines they print)."""
 
 from __future__ import annotations
@@ -53,3 +53,29 @@ def test_moxcs_mountain_car_three_weights():
     out = bench.run_task("mountaincar-moxcs", seeds=10, workers=2)
     _report(out)
     assert out["MountainCar"]["met"], out["MountainCar"]["share"]
+
+
+def test_dst_task_reports_the_treasure_of_every_weight():
+    """The DST task's bookkeeping (fast): every evaluation and learned weight ends somewhere."""
+    r = bench.dst_moxcs_seed("tchebycheff", 0, {"n_weights": 3}, 5, 0)
+    assert r["tests"] == 10 and 0 <= r["solved"] <= 10
+    assert sum(n for _, _, n in r["time_weights_per_treasure"].values()) == 101 + 3
+
+
+@pytest.mark.slow
+def test_moxcs_reaches_every_dst_treasure():
+    """Issue 5: interval MOXCS on DST reaches each of the 10 treasures from (0, 0) for some weight, in
+    every seed; prints which time weights reach which treasure (linear and Tchebycheff, 10 seeds)."""
+    out = bench.run_task("dst-moxcs", seeds=10, workers=2)
+    _report(out)
+    assert out["tchebycheff"]["met"], out["tchebycheff"]["share"]
+
+
+@pytest.mark.slow
+def test_xcs_mountain_car_steps_to_goal():
+    """Issue 5: XCS scalarised to steps, discretising and binary wrappers, 200 problems: the median over
+    10 seeds of each seed's median steps-to-goal (5 greedy episodes from random starts) is <= 160."""
+    out = bench.run_task("mountaincar-xcs", seeds=10, tests=5, workers=2)
+    _report(out)
+    level = out["MountainCar"]
+    assert level["met"], level["median_steps"]

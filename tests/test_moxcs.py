@@ -9,7 +9,7 @@ import pytest
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, MOXCSConfig
 from agents.moxcs import evenly_spread_weights, neighbourhoods, non_dominated
-from mo_lcs_envs.evaluation import op_rate, rollout
+from mo_lcs_envs.evaluation import op_rate
 
 
 def test_weights_and_neighbours_of_the_thesis_example():
@@ -125,21 +125,3 @@ def test_moxcs_op_on_the_mazes(env_id):
     if env_id == bench.THV_TARGET[0] and bench.at(summary, 600)["thv_ratio"] < 0.99:
         failures.append(f"THV/THV* at 600: {bench.at(summary, 600)['thv_ratio']}")
     assert not failures, failures
-
-
-@pytest.mark.slow
-def test_moxcs_reaches_every_dst_treasure():
-    """Issue 5: interval MOXCS (thesis values, §4.5.2) on DST reaches each of the 10 treasures from
-    (0, 0) for some weight; prints which weights reach which treasure."""
-    env, ev = gym.make("MODeepSeaTreasure-v0"), gym.make("MODeepSeaTreasure-v0")
-    agent = MOXCS(
-        env.observation_space, env.action_space, config=MOXCSConfig(s_0=2, explore_exploit=False), seed=0
-    )
-    agent.learn(env, 3000)
-    reached: dict[float, list[float]] = {}
-    for w0 in np.linspace(0, 1, 101):
-        ret = rollout(agent, ev, np.array([w0, 1 - w0]), start=(0, 0), gamma=1.0)
-        reached.setdefault(float(ret[1]), []).append(round(float(w0), 2))
-    print("treasure -> time weights reaching it:", reached)
-    treasures = set(ev.unwrapped.treasures)
-    assert treasures <= set(reached), sorted(treasures - set(reached))
