@@ -208,8 +208,41 @@ def test_front_with_discount():
 
 @pytest.mark.parametrize("env_id", ["MOCoinRunJumpLeft-Env1-v0", "MOCoinRunJumpLeft-Env5-v0"])
 def test_jump_left_front(env_id):
+    """Jump Left (values swapped): the near coin 1 (30) in 8 decisions, coin 2 (60) on the left in 11."""
     front = gym.make(env_id).unwrapped.pareto_front(1.0)
-    assert len(front) >= 1 and front[-1][0] == 60.0
+    assert front.tolist() == [[30.0, -8.0], [60.0, -11.0]]
+
+
+def test_multi_coin_env5_front():
+    """Multi-Coin Env5 at gamma 1: 3 coins in 8 decisions, 4 in 10, all 5 in 12 (the goal ends it)."""
+    front = gym.make("MOCoinRunMultiCoin-Env5-v0").unwrapped.pareto_front(1.0)
+    assert front.tolist() == [[3.0, -8.0], [4.0, -10.0], [5.0, -12.0]]
+
+
+def test_multi_coin_env1_goal_needs_raw_steps():
+    """Multi-Coin Env1: the goal platform (row 6) sits one cell below the ceiling (row 5), so it is reached
+    only by a jump that leaves the ground moving right; a decision charges its jump while holding it, and
+    a charging agent does not walk, so every decision's jump is vertical. Raw engine steps reach the goal:
+    right x 7, right-jump x 2, then right."""
+    raw = gym.make("MOCoinRunMultiCoin-Env1-v0", sub_actions=(1, 0))
+    raw.reset(seed=0)
+    actions = [1] * 7 + [4] * 2 + [1] * 13
+    for action in actions:
+        _, _, terminated, truncated, info = raw.step(action)
+        assert not truncated
+    assert terminated and not raw.unwrapped.engine.dead and info["engine_steps"] == len(actions) == 22
+    assert info["cell"][0] == 6  # on the goal platform, touching the goal coin (6, 9)
+    decisions = gym.make("MOCoinRunMultiCoin-Env1-v0").unwrapped
+    assert decisions.sub_actions == (4, 5)
+    assert not [o for o in decisions.search(horizon=12) if "dead" not in o]  # none within 12 decisions
+
+
+def test_search_refuses_to_answer_over_budget():
+    env = gym.make("MOCoinRunJumpBlock-Block4-v0").unwrapped
+    with pytest.raises(RuntimeError, match="more than 1,000 states"):
+        env.pareto_front(1.0, max_states=1000)
+    with pytest.raises(ValueError, match="max_states"):
+        env.search(max_states=0)
 
 
 def test_action_bias_has_no_front():

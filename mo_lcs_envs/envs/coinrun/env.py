@@ -45,6 +45,9 @@ RIGHT_JUMP_BONUS = 150.0  # Action Bias: 150 per right-jump decision, and 150 on
 DEFAULT_COIN_VALUES: Mapping[str, float] = {"1": 60.0, "2": 30.0}  # Step vs Reward, thesis §5.6.2
 #: States a custom level's reachability check visits at most (about a second of search).
 REACHABILITY_BUDGET = 20_000
+#: States ``search`` (so ``shortest_decisions`` and ``pareto_front``) visits at most by default (two to
+#: three minutes; Jump Block's front needs 200,000-400,000) before it raises rather than answer incompletely.
+SEARCH_BUDGET = 1_000_000
 
 
 def check_level(rows: Any, name: str = "level") -> tuple[str, ...]:
@@ -374,7 +377,11 @@ class CoinRunBase(gym.Env):
         return collected, engine.done, steps
 
     def search(
-        self, start: Position | None = None, horizon: int | None = None, stop: Any = None
+        self,
+        start: Position | None = None,
+        horizon: int | None = None,
+        stop: Any = None,
+        max_states: int = SEARCH_BUDGET,
     ) -> dict[tuple, list[int]]:
         """Breadth-first search over decision sequences from ``start`` (default: the level's start).
 
@@ -384,12 +391,25 @@ class CoinRunBase(gym.Env):
         deaths. The engine-step limit is respected. States are deduplicated on the exact float32 state.
         ``stop(found)``, called after each depth, ends the search early when it returns true. The env's
         episode is left untouched.
+
+        Raises ``RuntimeError`` when more than ``max_states`` distinct states are visited before the
+        search ends (exhausted, ``stop`` or ``horizon``): its answer would be incomplete, and the exact
+        float32 states of a level whose goal is far (or unreachable) can number in the tens of millions.
         """
+        if not (isinstance(max_states, int | np.integer) and max_states >= 1):
+            raise ValueError(f"max_states must be a positive int, got {max_states!r}")
         saved = self.engine.get_state()
         try:
-            return self._search(start, horizon, stop)
+            found = self._search(start, horizon, stop, int(max_states))
         finally:
             self.engine.set_state(saved)
+        if self._search_over_budget:
+            raise RuntimeError(
+                f"the search visited more than {max_states:,} states without finishing (from "
+                f"{self.start if start is None else start}, {len(found)} outcome(s) found so far): pass a "
+                "smaller horizon= or a larger max_states="
+            )
+        return found
 
     def _search(
         self, start: Position | None, horizon: int | None, stop: Any, budget: float = float("inf")
@@ -397,6 +417,7 @@ class CoinRunBase(gym.Env):
         start = self.start if start is None else self._checked_free_cell(start, "start")
         horizon = self.max_episode_steps if horizon is None else int(horizon)
         engine = self.engine
+        self._search_over_budget = False
         engine.reset(*start)
         root = engine.get_state()
         seen = {engine.key()}
@@ -424,22 +445,32 @@ class CoinRunBase(gym.Env):
                     seen.add(key)
                     nxt.append((engine.get_state(), got, [*path, action], steps + used))
             frontier = nxt
-            if not frontier or (stop is not None and stop(found)) or len(seen) > budget:
+            if not frontier or (stop is not None and stop(found)):
+                break
+            if len(seen) > budget:
+                self._search_over_budget = True
                 break
         self._search_exhausted = not frontier
         return found
 
-    def shortest_decisions(self, start: Position | None = None, horizon: int | None = None) -> int | None:
+    def shortest_decisions(
+        self, start: Position | None = None, horizon: int | None = None, max_states: int = SEARCH_BUDGET
+    ) -> int | None:
         """The fewest decisions from ``start`` to any episode-ending coin (``None`` if none within horizon)."""
 
         def reached(found: dict[tuple, list[int]]) -> bool:
             return any("dead" not in outcome for outcome in found)
 
-        paths = [p for outcome, p in self.search(start, horizon, reached).items() if "dead" not in outcome]
+        found = self.search(start, horizon, reached, max_states)
+        paths = [p for outcome, p in found.items() if "dead" not in outcome]
         return min((len(p) for p in paths), default=None)
 
     def pareto_front(
-        self, gamma: float = 1.0, start: Position | None = None, horizon: int | None = None
+        self,
+        gamma: float = 1.0,
+        start: Position | None = None,
+        horizon: int | None = None,
+        max_states: int = SEARCH_BUDGET,
     ) -> np.ndarray:
         """The non-dominated discounted returns from ``start``, by search over decision sequences.
 
@@ -473,7 +504,7 @@ class CoinRunBase(gym.Env):
             return any("dead" not in o and value(o) >= best for o in found)
 
         points = []
-        for outcome, path in self.search(start, horizon, stop=done).items():
+        for outcome, path in self.search(start, horizon, done, max_states).items():
             if "dead" in outcome:
                 continue
             d = len(path)
@@ -669,8 +700,13 @@ class MOCoinRun(CoinRunBase):
     ## Pareto Front
     `env.unwrapped.pareto_front(gamma)` searches decision sequences breadth-first from the start (exact
     float32 states deduplicated) within the time limit. Step vs Reward: coin 2 in 1 decision (30) and
-    coin 1 in 7 (Env1) or 6 (Env5) decisions (60), the thesis' two points (Fig 5.50). The Action Bias
-    front is not computed (it grows with the time limit: every extra right-jump decision adds 150).
+    coin 1 in 7 (Env1) or 6 (Env5) decisions (60), the thesis' two points (Fig 5.50). Jump Block: 30 in
+    1 and 60 in 14; Jump Left: 30 in 8 and 60 in 11; Multi-Coin Env5 (gamma 1): 3, 4 and 5 coins in 8,
+    10 and 12 decisions. Multi-Coin Env1's goal coin is not reachable with decisions (no sequence of up
+    to 12 decisions, and the physics says none at all: see `docs/coinrun.md`), only with raw steps
+    (`sub_actions=(1, 0)`, 22 steps). The Action Bias front is not computed (it grows with the time
+    limit: every extra right-jump decision adds 150). A search that would visit more than `max_states`
+    (default 1,000,000) states raises `RuntimeError` instead of answering incompletely.
 
     ## Version History
     - v0: initial release
