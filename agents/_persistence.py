@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import secrets
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -64,8 +64,10 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
     Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``.
     """
     target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
+    # 0o666 minus the umask, as any file the user writes (tempfile's mkstemp would make it owner-only);
+    # the same rule as mo_lcs_envs/_files.py, which this package does not import.
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as f:
             np.savez(f, meta=np.array(json.dumps({"format": FORMAT, **meta})), **arrays)  # pyright: ignore[reportArgumentType]  (numpy's stub reads **arrays as allow_pickle)

@@ -142,7 +142,8 @@ def benchmark(
     print()
     print(format_table(summary))
     print(f"\nwrote to {out_dir}:")
-    for path in [*summary.get("plots", []), str(out_dir / "rollout.gif"), str(out_dir / "summary.json")]:
+    videos = [out_dir / name for name in ("rollout.gif", "rollout.mp4") if (out_dir / name).exists()]
+    for path in [*summary.get("plots", []), *map(str, videos), str(out_dir / "summary.json")]:
         print(f"  {path}")
     return 0
 

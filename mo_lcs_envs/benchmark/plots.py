@@ -3,14 +3,13 @@ policy map. Each is written atomically next to ``summary.json``."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from mo_lcs_envs._files import atomic_path
 from mo_lcs_envs.benchmark.experiment import Experiment
 
 ARROWS = {"north": (0, -1), "east": (1, 0), "south": (0, 1), "west": (-1, 0)}
@@ -29,13 +28,8 @@ def _pyplot():
 
 
 def _save(fig, path: Path) -> str:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
+    with atomic_path(path, suffix=".png") as temporary:  # savefig picks the format from the suffix
+        fig.savefig(temporary, dpi=110, bbox_inches="tight")
     return str(path)
 
 

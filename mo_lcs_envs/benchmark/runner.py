@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -25,6 +24,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from mo_lcs_envs._files import write_atomically
 from mo_lcs_envs.benchmark import agents_registry
 from mo_lcs_envs.benchmark.experiment import Experiment
 from mo_lcs_envs.evaluation.protocol import check_weights, evaluate
@@ -54,17 +54,7 @@ class ExperimentMismatch(ValueError):
 # ------------------------------------------------------------------ files
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write ``data`` as JSON so that ``path`` is either the old file or the whole new one, never half."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as handle:
-            json.dump(data, handle, indent=1, default=_json_default)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomically(path, lambda handle: json.dump(data, handle, indent=1, default=_json_default), text=True)
 
 
 def _json_default(value: Any) -> Any:

@@ -8,20 +8,18 @@ the target, so a reader (a docs build, a browser) never sees a half-written imag
 from __future__ import annotations
 
 import os
-import secrets
 from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
-from typing import Any
 
 import numpy as np
+
+from mo_lcs_envs._files import atomic_path, write_atomically
 
 __all__ = ["save_gif", "save_png"]
 
 # GIF frame delays are stored in hundredths of a second, so faster rates cannot be represented.
 MAX_GIF_FPS = 100
-# Created with the usual permissions (minus the umask), unlike tempfile's owner-only 0o600.
-_FILE_MODE = 0o666
 
 
 def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: int) -> Path:
@@ -36,7 +34,7 @@ def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
     image_module = _import_pil()
     images = [image_module.fromarray(frame, mode="RGB") for frame in arrays]
     duration_ms = round(1000 / fps)
-    return _write_atomically(
+    return write_atomically(
         Path(path),
         lambda fh: images[0].save(
             fh, format="GIF", save_all=True, append_images=images[1:], duration=duration_ms, loop=0
@@ -63,25 +61,18 @@ def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
         raise ImportError('Writing MP4 files needs imageio-ffmpeg: pip install "mo-lcs-envs[video]"')
     import imageio.v2 as imageio
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     # ffmpeg picks the container from the suffix, so the temporary file keeps ".mp4"
-    temporary = path.with_name(f".{path.stem}.{secrets.token_hex(6)}.tmp.mp4")
-    try:
+    with atomic_path(path, suffix=".tmp.mp4") as temporary:
         # yuv420p (what players expect) needs even sides; every frame of this package has them
         imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)  # pyright: ignore
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    return path
+    return Path(path)
 
 
 def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:
     """Writes one ``uint8`` ``HxWx3`` frame as a PNG. Returns the path written."""
     (array,) = _validate_frames([frame])
     image = _import_pil().fromarray(array, mode="RGB")
-    return _write_atomically(Path(path), lambda fh: image.save(fh, format="PNG"))
+    return write_atomically(Path(path), lambda fh: image.save(fh, format="PNG"))
 
 
 def _validate_frames(frames: Sequence[np.ndarray]) -> list[np.ndarray]:
@@ -107,17 +98,3 @@ def _import_pil() -> ModuleType:
     except ImportError as error:
         raise ImportError('Writing GIF/PNG files needs Pillow: pip install "mo-lcs-envs[media]"') from error
     return Image
-
-
-def _write_atomically(path: Path, write: Any) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{secrets.token_hex(6)}.tmp")
-    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, _FILE_MODE)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    return path
