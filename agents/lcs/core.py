@@ -154,24 +154,17 @@ class ClassifierSystem:
     def scalarise(self, pa: np.ndarray) -> np.ndarray:
         """``PA_lambda[w, a]``: each objective's array normalised to [0, 1] by the payoff range seen so far
         (when ``normalise``), then scalarised by ``lambda^w``, linearly (eq 4.1) or by the augmented
-        Tchebycheff function (``scalarisation="tchebycheff"``; see ``_operators.scalarise``)."""
-        return self.score(pa, self.weights[:, None, :])
+        Tchebycheff function (``scalarisation="tchebycheff"``): the operators' ``scalarise``."""
+        pa = np.ascontiguousarray(pa, dtype=np.float64)
+        tcheby = bool(self._prm[steps.TCHEBY] > 0.0)
+        return self.ops().scalarise(pa, self.weights, self.lo, self.hi, self.normalise, tcheby)
 
     def score(self, vectors: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        """The scalarised value of return ``vectors`` (``[..., k]``) under ``weights`` (broadcast against
-        them): the arithmetic of ``scalarise``, for any weights (``MOXCS.act``)."""
-        x = np.asarray(vectors, dtype=np.float64)
-        if self.normalise:
-            x = (x - np.where(np.isfinite(self.lo), self.lo, 0.0)) / self.payoff_range()
-        w = np.broadcast_to(weights, x.shape)
-        if self._prm[steps.TCHEBY] > 0.0:
-            z = 1.0 if self.normalise else np.where(np.isfinite(self.hi), self.hi, 0.0)
-            d = z - x
-            return -((w * d).max(axis=-1) + steps.RHO * d.sum(axis=-1))
-        out = w[..., 0] * x[..., 0]
-        for o in range(1, self.k):
-            out = out + w[..., o] * x[..., o]
-        return out
+        """``scalarise`` of return ``vectors`` (``(n, k)``) under one weight vector (``MOXCS.act``)."""
+        pa = np.ascontiguousarray(vectors, dtype=np.float64)[None]
+        w = np.asarray(weights, dtype=np.float64).reshape(1, self.k)
+        tcheby = bool(self._prm[steps.TCHEBY] > 0.0)
+        return self.ops().scalarise(pa, w, self.lo, self.hi, self.normalise, tcheby)[0]
 
     @staticmethod
     def best(values: np.ndarray) -> np.ndarray:
