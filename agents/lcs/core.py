@@ -155,16 +155,17 @@ class ClassifierSystem:
         """``PA_lambda[w, a]``: each objective's array normalised to [0, 1] by the payoff range seen so far
         (when ``normalise``), then scalarised by ``lambda^w``, linearly (eq 4.1) or by the augmented
         Tchebycheff function (``scalarisation="tchebycheff"``): the operators' ``scalarise``."""
-        pa = np.ascontiguousarray(pa, dtype=np.float64)
-        tcheby = bool(self._prm[steps.TCHEBY] > 0.0)
-        return self.ops().scalarise(pa, self.weights, self.lo, self.hi, self.normalise, tcheby)
+        return self._scalarised(pa, self.weights)
 
     def score(self, vectors: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """``scalarise`` of return ``vectors`` (``(n, k)``) under one weight vector (``MOXCS.act``)."""
-        pa = np.ascontiguousarray(vectors, dtype=np.float64)[None]
-        w = np.asarray(weights, dtype=np.float64).reshape(1, self.k)
+        return self._scalarised(np.asarray(vectors)[None], np.reshape(weights, (1, self.k)))[0]
+
+    def _scalarised(self, pa: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        pa = np.ascontiguousarray(pa, dtype=np.float64)
+        w = np.ascontiguousarray(weights, dtype=np.float64)
         tcheby = bool(self._prm[steps.TCHEBY] > 0.0)
-        return self.ops().scalarise(pa, w, self.lo, self.hi, self.normalise, tcheby)[0]
+        return self.ops().scalarise(pa, w, self.lo, self.hi, self.normalise, tcheby)
 
     @staticmethod
     def best(values: np.ndarray) -> np.ndarray:

@@ -54,7 +54,6 @@ from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read th
     NU,
     P_HASH,
     P_I,
-    RHO,
     S_0,
     TAU,
     TCHEBY,
