@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium import spaces
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, MOXCSConfig
@@ -125,3 +126,17 @@ def test_moxcs_op_on_the_mazes(env_id):
     if env_id == bench.THV_TARGET[0] and bench.at(summary, 600)["thv_ratio"] < 0.99:
         failures.append(f"THV/THV* at 600: {bench.at(summary, 600)['thv_ratio']}")
     assert not failures, failures
+
+
+@pytest.mark.parametrize("scalarisation,expected", [("linear", {0, 2}), ("tchebycheff", {1})])
+def test_act_follows_the_scalarisation(scalarisation, expected):
+    """Three actions whose predicted returns form a concave front, A = (10, 0), B = (4, 4), C = (0, 10):
+    no linear weight takes B, the Tchebycheff weight (0.5, 0.5) does."""
+    cfg = MOXCSConfig(n=100, n_weights=1, n_neighbours=1, scalarisation=scalarisation)
+    agent = MOXCS(spaces.MultiBinary(2), spaces.Discrete(3), reward_dim=2, config=cfg, seed=0)
+    core = agent.core
+    core.lo, core.hi = np.array([0.0, 0.0]), np.array([10.0, 10.0])
+    for action, p in enumerate([(10.0, 0.0), (4.0, 4.0), (0.0, 10.0)]):
+        a, b = core.rep.from_genes(np.array([2, 2]))  # '##'
+        core.pop.add(a, b, action, 0, np.array(p), np.zeros(2), np.full(2, 0.5), ts=0, asz=1.0, num=1, exp=5)
+    assert agent.act(np.array([0, 1]), [0.5, 0.5]) in expected
