@@ -217,6 +217,14 @@ class MOXCSConfig:
     thesis), or `"tchebycheff"`, MOEA/D's other decomposition, ``-(max_o lambda_o (1 - x_o) + 0.01
     sum_o (1 - x_o))`` (augmented Tchebycheff towards the best payoff seen); it reaches points of a
     concave front (Deep Sea Treasure), which no linear weight prefers."""
+    accrued: bool = False
+    """Rank actions by the whole episode's return, ``accrued + gamma^t v`` with ``accrued`` the reward
+    collected so far (discounted), rather than by the predicted return ``v`` alone: in action selection,
+    in ``a*`` (eq 4.2) and in ``act(..., accrued=, discount=)``. Not in the thesis. A Tchebycheff
+    preference over returns is not additive over steps, so ranking only ``v`` changes the target as the
+    episode goes on (on Deep Sea Treasure the agent switches treasure or loops); with the accrued reward
+    each step keeps the choice made for the episode (the "expected scalarised return" setting of
+    Roijers et al. 2018). A linear preference ranks the same either way."""
     neighbour_update: bool = False
     """§4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a neighbour the
     child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""

@@ -7,6 +7,7 @@ every transition. See ``docs/agents/moxcs.md``.
 
 from __future__ import annotations
 
+import math
 from itertools import combinations
 from typing import Any
 
@@ -105,19 +106,34 @@ class MOXCS(VectorLCSAgent):
         actions = np.tile(np.arange(self.action_space.n), pa.shape[0])
         return actions[ok], flat[ok]
 
-    def act(self, obs: Any, weights: Any = None) -> int:
+    def act(self, obs: Any, weights: Any = None, accrued: Any = None, discount: float = 1.0) -> int:
         """The greedy action for the preference ``weights`` (default: equal weights): the advocated action
         whose predicted return vector scores best: the largest ``weights @ v`` (linear; the raw returns, as
         the evaluation protocol weighs them) or the best Tchebycheff value of the normalised vector
-        (``scalarisation="tchebycheff"``, as the weights learn)."""
+        (``scalarisation="tchebycheff"``, as the weights learn).
+
+        ``accrued`` is the return collected so far in the episode, discounted as the agent learns
+        (``sum_k gamma^k r_k``), and ``discount`` is ``gamma^t`` after ``t`` steps: the action is then
+        chosen for the whole episode's return ``accrued + discount * v``, as ``MOXCSConfig.accrued``
+        learns. (A linear preference is unchanged by it; a Tchebycheff one is not.) Without them the
+        episode is taken to start here.
+        """
         w = self._check_weights(weights)
+        past = np.zeros(self.reward_dim)
+        if accrued is not None:
+            past = np.asarray(accrued, dtype=np.float64).reshape(-1)
+            if past.size != self.reward_dim or not np.all(np.isfinite(past)):
+                raise ValueError(f"accrued must be {self.reward_dim} finite numbers, got {accrued!r}")
+        if not (math.isfinite(discount) and 0.0 < discount <= 1.0):
+            raise ValueError(f"discount must be gamma^t, in (0, 1], got {discount!r}")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
             return 0
         if self.config.scalarisation == "linear":
-            # A preference over the raw returns, as the evaluation protocol scores it (%OP).
+            # A preference over the raw returns, as the evaluation protocol scores it (%OP); a constant
+            # accrued reward does not change it.
             return int(actions[int(np.argmax(vectors @ w))])
-        return int(actions[int(np.argmax(self.core.score(vectors, w)))])
+        return int(actions[int(np.argmax(self.core.score(past + discount * vectors, w)))])
 
     def predict_front(self, obs: Any) -> np.ndarray:
         """The non-dominated predicted return vectors in ``obs``, ``(k, reward_dim)``, sorted by the first

@@ -28,10 +28,11 @@ Tasks (issue 5, acceptance):
   problems; then ``--tests`` greedy episodes (1000 steps at most, 1000 = no goal) from random starts.
   A seed's figure is its median steps-to-goal. Target: the median over seeds <= 160.
 - ``dst-moxcs``: ``MOXCS`` with interval conditions on ``MODeepSeaTreasure-v0`` (the thesis' treasure
-  values), ``DST_WEIGHTS`` learned weights, for 3000 problems, once with each ``scalarisation``
-  (the "levels" ``linear`` and ``tchebycheff``); then a greedy episode from (0, 0) for each of 101
-  evaluation weights (time, treasure) and each learned weight. A seed's figure is the number of the 10
-  treasures some weight reaches. Target: all 10 (every seed).
+  values) for 3000 problems, in three "levels" (``dst_config``): ``linear`` and ``tchebycheff`` (that
+  ``scalarisation``, 21 weights) and ``accrued`` (Tchebycheff on the episode's return, 61 weights);
+  then a greedy episode from (0, 0) for each of 101 evaluation weights (time, treasure) and each
+  learned weight. A seed's figure is the number of the 10 treasures some weight reaches. Target: all
+  10 (every seed).
 
 Every run prints one line per seed and the measured figure against the target. Seeds run in
 ``--workers`` processes (at most 2 on the shared machine).
@@ -231,33 +232,46 @@ def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], probl
 # ---------------------------------------------------------------------------- Deep Sea Treasure MOXCS
 DST_PROBLEMS = 3000
 DST_WEIGHTS = 21
+DST_ACCRUED_WEIGHTS = 61
+DST_LEVELS = ("linear", "tchebycheff", "accrued")
 
 
-def dst_config(scalarisation: str) -> MOXCSConfig:
-    """Interval MOXCS for DST: covering spread s_0 = 2, no exploit problems, 21 weights (N = 30,000),
-    p_explr = 0.5 (with 1.0 the far treasures are rarely met from (0, 0))."""
+def dst_config(level: str) -> MOXCSConfig:
+    """Interval MOXCS for DST: covering spread s_0 = 2, no exploit problems, p_explr = 0.5 (with 1.0 the
+    far treasures are rarely met from (0, 0)). ``linear`` and ``tchebycheff``: that scalarisation, 21
+    weights (N = 30,000), gamma 0.9. ``accrued``: Tchebycheff on the episode's return (``accrued=True``)
+    undiscounted (gamma 1, as the treasures are scored), with 61 weights (N = 90,000): on this front the
+    weights that prefer 200 or 320 span only 0.01-0.03, so 21 or 41 evenly spread weights can miss them."""
+    if level == "accrued":
+        return MOXCSConfig(n=90_000, n_weights=DST_ACCRUED_WEIGHTS, s_0=2, p_explore=0.5, gamma=1.0,
+                           explore_exploit=False, scalarisation="tchebycheff", accrued=True)  # fmt: skip
     return MOXCSConfig(n=30_000, n_weights=DST_WEIGHTS, s_0=2, p_explore=0.5, explore_exploit=False,
-                       scalarisation=scalarisation)  # fmt: skip
+                       scalarisation=level)  # fmt: skip
 
 
 def dst_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
-    """One seed: learn, then which treasure each evaluation and each learned weight reaches from (0, 0)."""
+    """One seed: learn, then which treasure each evaluation and each learned weight reaches from (0, 0).
+    With ``accrued`` the greedy episode passes the return collected so far to ``act``."""
     env, test_env = gym.make("MODeepSeaTreasure-v0"), gym.make("MODeepSeaTreasure-v0")
     agent = MOXCS(
         env.observation_space, env.action_space, config=_config(dst_config(level), overrides), seed=seed
     )
     t0 = time.perf_counter()
     agent.learn(env, problems)
+    gamma, accrued = agent.config.gamma, agent.config.accrued
     reached: dict[float, list[float]] = {}
     weights = [np.array([w, 1.0 - w]) for w in np.linspace(0, 1, 101)] + list(agent.weights)
     for w in weights:
         obs, _ = test_env.reset(seed=0, options={"start": (0, 0)})
         treasure, done = 0.0, False
+        past, discount = np.zeros(2), 1.0
         while not done:
-            obs, r, term, trunc, _ = test_env.step(agent.act(obs, w))
+            history = {"accrued": past, "discount": discount} if accrued else {}
+            obs, r, term, trunc, _ = test_env.step(agent.act(obs, w, **history))
+            past, discount = past + discount * np.asarray(r, dtype=np.float64), discount * gamma
             treasure = max(treasure, float(r[1]))
             done = term or trunc
-        reached.setdefault(treasure, []).append(round(float(w[0]), 2))
+        reached.setdefault(treasure, []).append(round(float(w[0]), 3))
     treasures = sorted(float(t) for t in test_env.unwrapped.treasures)
     return {
         "level": level,
@@ -274,7 +288,7 @@ TASKS = {
     "coinrun-moxcs": (coinrun_moxcs_seed, COINRUN_LEVELS, COINRUN_MOXCS_PROBLEMS, COINRUN_MOXCS_TARGET),
     "mountaincar-moxcs": (mountaincar_moxcs_seed, ("MountainCar",), MC_PROBLEMS, MC_TARGET_SEEDS / 10),
     "mountaincar-xcs": (mountaincar_xcs_seed, ("MountainCar",), MC_PROBLEMS, MC_XCS_TARGET_STEPS),
-    "dst-moxcs": (dst_moxcs_seed, ("linear", "tchebycheff"), DST_PROBLEMS, 1.0),
+    "dst-moxcs": (dst_moxcs_seed, DST_LEVELS, DST_PROBLEMS, 1.0),
 }
 
 

@@ -24,7 +24,9 @@ def _run(make_agent, make_env, problems):
     return history, agent.core.pop.arrays()
 
 
-@pytest.mark.parametrize("kind", ["xcs", "xcs-roulette", "moxcs", "moxcs-interval", "moxcs-roulette"])
+@pytest.mark.parametrize(
+    "kind", ["xcs", "xcs-roulette", "moxcs", "moxcs-interval", "moxcs-roulette", "moxcs-accrued"]
+)
 def test_same_seed_same_curve_on_both_paths(kind, monkeypatch):
     """Every operator runs on both paths: covering, matching, tournament and roulette selection,
     crossover, mutation of both condition types, GA and action-set subsumption, insertion with the
@@ -43,10 +45,12 @@ def test_same_seed_same_curve_on_both_paths(kind, monkeypatch):
             env = make_env()
             return XCS(env.observation_space, env.action_space, config=cfg, seed=3)
     else:
-        env_id = "MODeepSeaTreasure-v0" if kind == "moxcs-interval" else "MOMaze4-v0"
+        env_id = "MODeepSeaTreasure-v0" if kind in ("moxcs-interval", "moxcs-accrued") else "MOMaze4-v0"
         cfg = MOXCSConfig(n=400, n_weights=3, n_neighbours=2, theta_ga=5, neighbour_update=True, s_0=2)
         if kind == "moxcs-roulette":
             cfg = cfg.replace(selection="roulette", mu=0.2, do_action_set_subsumption=True, n=250)
+        if kind == "moxcs-accrued":
+            cfg = cfg.replace(scalarisation="tchebycheff", accrued=True, gamma=1.0)
 
         def make_env():
             return gym.make(env_id)

@@ -32,7 +32,7 @@ def moxcs_agent(env_id="MOMaze4-v0", n_problems=10, **changes):
     return agent, env
 
 
-TCHEBYCHEFF = {"scalarisation": "tchebycheff", "p_i": (5.0, -3.0)}
+TCHEBYCHEFF = {"scalarisation": "tchebycheff", "p_i": (5.0, -3.0), "accrued": True}
 
 
 @pytest.mark.parametrize("make", [xcs_agent, moxcs_agent, lambda: moxcs_agent("MODeepSeaTreasure-v0"),

@@ -250,6 +250,39 @@ def test_tchebycheff_scalarisation_prefers_a_concave_point(ops):
     np.testing.assert_allclose(core.scalarise(pa), tch)
 
 
+@pytest.mark.parametrize("ops", ["python", "compiled"])
+def test_accrued_reward_steers_the_tchebycheff_choice(ops):
+    """``accrued``: the kernel ranks ``acc + gamma^t v``. On the concave front A = (10, 0), B = (4, 4),
+    C = (0, 10) (range [0, 10]) weight (0.5, 0.5) takes B from the start; with (6, 0) already collected
+    the episode's returns are A (16, 0), B (10, 4), C (6, 10), whose shortfalls (-0.6, 1), (0, 0.6),
+    (0.4, 0) make C the Tchebycheff choice. Without the flag the accrued reward is ignored."""
+    from agents.lcs import steps
+
+    module = steps.PYTHON if ops == "python" else steps.COMPILED
+    weights, neighbours = np.array([[0.5, 0.5]]), np.zeros((1, 1), dtype=np.int64)
+    chosen = {}
+    for accrued in (False, True):
+        cfg = MOXCSConfig(n=100, n_weights=1, n_neighbours=1, scalarisation="tchebycheff", accrued=accrued)
+        core = make_core(spaces.MultiBinary(2), n_actions=3, config=cfg, weights=weights,
+                         neighbours=neighbours, normalise=True)  # fmt: skip
+        core.lo, core.hi = np.array([0.0, 0.0]), np.array([10.0, 10.0])
+        for action, p in enumerate([(10.0, 0.0), (4.0, 4.0), (0.0, 10.0)]):
+            add(core, "##", action=action, p=np.array(p), eps=np.zeros(2), fit=np.full(2, 0.5), exp=5)
+        raw, x = core.encode(np.array([0, 1]))
+        empty = np.zeros(0, dtype=np.int64)
+        for acc, disc in ((np.zeros(2), 1.0), (np.array([6.0, 0.0]), 1.0), (np.array([3.0, 0.0]), 0.5)):
+            action, a_set, _, done = module.step(
+                core.pop.kernel_view(), core._rep(), core._prm, core.draws(), raw, core._x(x), 0, False, 0,
+                0.0, 0.9, True, 3, weights, neighbours, core.lo, core.hi, core.z_star, empty, empty,
+                np.zeros(2), empty, False, acc, disc,
+            )  # fmt: skip
+            assert done and core.pop.action[a_set].tolist() == [action]
+            chosen[accrued, float(acc[0]), disc] = int(action)
+    assert chosen[False, 0.0, 1.0] == chosen[False, 6.0, 1.0] == chosen[False, 3.0, 0.5] == 1
+    # (3, 0) + 0.5 v: A (8, 0), B (5, 2), C (3, 5): shortfalls (0.2, 1), (0.5, 0.8), (0.7, 0.5) -> C.
+    assert chosen[True, 0.0, 1.0] == 1 and chosen[True, 6.0, 1.0] == 2 and chosen[True, 3.0, 0.5] == 2
+
+
 def test_per_objective_initial_prediction(path):
     """A tuple ``p_I`` gives covering classifiers one initial prediction per objective."""
     cfg = MOXCSConfig(n=100, n_weights=2, n_neighbours=1, p_hash=0.0, p_i=(20.0, -10.0))

@@ -55,20 +55,22 @@ def test_moxcs_mountain_car_three_weights():
     assert out["MountainCar"]["met"], out["MountainCar"]["share"]
 
 
-def test_dst_task_reports_the_treasure_of_every_weight():
+@pytest.mark.parametrize("level", ["tchebycheff", "accrued"])
+def test_dst_task_reports_the_treasure_of_every_weight(level):
     """The DST task's bookkeeping (fast): every evaluation and learned weight ends somewhere."""
-    r = bench.dst_moxcs_seed("tchebycheff", 0, {"n_weights": 3}, 5, 0)
+    r = bench.dst_moxcs_seed(level, 0, {"n_weights": 3, "n": 3000}, 5, 0)
     assert r["tests"] == 10 and 0 <= r["solved"] <= 10
     assert sum(n for _, _, n in r["time_weights_per_treasure"].values()) == 101 + 3
 
 
 @pytest.mark.slow
 def test_moxcs_reaches_every_dst_treasure():
-    """Issue 5: interval MOXCS on DST reaches each of the 10 treasures from (0, 0) for some weight, in
-    every seed; prints which time weights reach which treasure (linear and Tchebycheff, 10 seeds)."""
-    out = bench.run_task("dst-moxcs", seeds=10, workers=2)
+    """Issue 5: interval MOXCS on DST (Tchebycheff on the accrued return, 61 weights) reaches each of the
+    10 treasures from (0, 0) for some weight, in every seed of 10; prints which time weights reach which
+    treasure. (The linear and plain Tchebycheff levels, which do not, run in the benchmark.)"""
+    out = bench.run_task("dst-moxcs", seeds=10, workers=2, levels=("accrued",))
     _report(out)
-    assert out["tchebycheff"]["met"], out["tchebycheff"]["share"]
+    assert out["accrued"]["met"], out["accrued"]["share"]
 
 
 @pytest.mark.slow

@@ -140,3 +140,11 @@ def test_act_follows_the_scalarisation(scalarisation, expected):
         a, b = core.rep.from_genes(np.array([2, 2]))  # '##'
         core.pop.add(a, b, action, 0, np.array(p), np.zeros(2), np.full(2, 0.5), ts=0, asz=1.0, num=1, exp=5)
     assert agent.act(np.array([0, 1]), [0.5, 0.5]) in expected
+    # With (6, 0) already collected, the episode's returns A (16, 0), B (10, 4), C (6, 10): Tchebycheff
+    # now takes C; a linear preference is unchanged by a constant.
+    after = agent.act(np.array([0, 1]), [0.5, 0.5], accrued=[6.0, 0.0], discount=1.0)
+    assert after in ({2} if scalarisation == "tchebycheff" else expected)
+    with pytest.raises(ValueError, match="accrued"):
+        agent.act(np.array([0, 1]), [0.5, 0.5], accrued=[6.0])
+    with pytest.raises(ValueError, match="discount"):
+        agent.act(np.array([0, 1]), [0.5, 0.5], accrued=[6.0, 0.0], discount=0.0)

@@ -26,8 +26,8 @@ HASH = 2  # the gene of a don't-care bit '#'
 
 # Indices of the parameter vector.
 (BETA, ALPHA, EPS0, NU, THETA_GA, CHI, MU, THETA_DEL, DELTA, THETA_SUB, P_HASH, P_I, EPS_I, F_I, TAU,
- S_0, N_MAX, GA_SUB, AS_SUB, TOURNAMENT, NEIGHBOUR, THETA_MNA, NORM_ERR, TCHEBY) = range(24)  # fmt: skip
-N_PARAMS = 24
+ S_0, N_MAX, GA_SUB, AS_SUB, TOURNAMENT, NEIGHBOUR, THETA_MNA, NORM_ERR, TCHEBY, ACCRUED) = range(25)  # fmt: skip
+N_PARAMS = 25
 
 RHO = 0.01
 """Weight of the augmentation term of the Tchebycheff scalarisation (``scalarise``): it breaks the
@@ -622,11 +622,13 @@ def best(row):
 
 @jit
 def step(P, R, prm, rng, raw, x, t, explore, weight, p_explore, gamma, normalise, n_actions, weights,
-         neighbours, lo, hi, z_star, prev_set, prev_uid, prev_reward, prev_raw, has_prev):  # fmt: skip
+         neighbours, lo, hi, z_star, prev_set, prev_uid, prev_reward, prev_raw, has_prev, acc, disc):  # fmt: skip
     """One step of a problem up to the env: GENERATE MATCH SET (covering when exploring), GENERATE
     PREDICTION ARRAY, SELECT ACTION, the action set; when exploring, the previous action set learns
-    towards ``r + gamma PA_w[a*_w]`` (eq 4.2; ``learn_set``). Returns ``(action, action set, its
-    uids, done)``; ``done`` False means covering needs free slots (grow, then call again)."""
+    towards ``r + gamma PA_w[a*_w]`` (eq 4.2; ``learn_set``). With ``accrued`` on, weights rank
+    ``acc + disc PA`` (``acc`` the problem's discounted return so far, ``disc = gamma^t``) instead of
+    ``PA``, in the selection and in ``a*``. Returns ``(action, action set, its uids, done)``; ``done``
+    False means covering needs free slots (grow, then call again)."""
     n_w = weights.shape[0]
     if explore:
         idx, done = match_cover(P, raw, x, t, n_w, n_actions, prm, rng, R)
@@ -644,7 +646,10 @@ def step(P, R, prm, rng, raw, x, t, explore, weight, p_explore, gamma, normalise
                 present[a] = True
                 n_present += 1
                 break
-    scores = scalarise(pa, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
+    if prm[ACCRUED] > 0.0:
+        scores = scalarise(acc + disc * pa, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
+    else:
+        scores = scalarise(pa, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
     if n_present == 0:
         action = below(rng, n_actions)
     elif explore and uniform(rng) < p_explore:

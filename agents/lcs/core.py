@@ -172,15 +172,6 @@ class ClassifierSystem:
         """Argmax over the last axis ignoring NaN (no classifier); ties go to the lowest action."""
         return np.where(np.isnan(values), -np.inf, values).argmax(axis=-1)
 
-    def targets(self, reward: np.ndarray, pa_next: np.ndarray | None) -> np.ndarray:
-        """``P[w] = r + gamma * PA_w[a*_w]`` with ``a*_w`` the action of eq 4.2; ``r`` at the end."""
-        out = np.tile(reward, (self.n_weights, 1))
-        if pa_next is not None:
-            a_star = self.best(self.scalarise(pa_next))
-            nxt = pa_next[np.arange(self.n_weights), a_star]
-            out = out + self.cfg.gamma * np.where(np.isnan(nxt), 0.0, nxt)
-        return out
-
     # ------------------------------------------------------------------------------ update
     def update_set(self, idx: np.ndarray, targets: np.ndarray) -> None:
         """UPDATE SET (MAM updates of p, eps, as; then UPDATE FITNESS) and, if enabled, action-set
@@ -280,7 +271,7 @@ class ClassifierSystem:
                 action, a_set, a_uid, done = ops.step(
                     pop.kernel_view(), rep, prm, self.draws(), raw, xv, self.t, explore, weight, p_explore,
                     gamma, normalise, self.n_actions, self.weights, self.neighbours, self.lo, self.hi,
-                    self.z_star, p_set, p_uid, p_reward, p_raw, has_prev,
+                    self.z_star, p_set, p_uid, p_reward, p_raw, has_prev, ret, discount,
                 )  # fmt: skip
                 if done:
                     break

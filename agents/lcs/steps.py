@@ -36,6 +36,7 @@ import numpy as np
 
 from agents.lcs import _operators, backend, kernels
 from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read them from here
+    ACCRUED,
     ALPHA,
     AS_SUB,
     BETA,
@@ -79,6 +80,7 @@ def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
         (TOURNAMENT, cfg.selection == "tournament"), (NEIGHBOUR, getattr(cfg, "neighbour_update", False)),
         (THETA_MNA, theta_mna), (NORM_ERR, normalise_errors),
         (TCHEBY, getattr(cfg, "scalarisation", "linear") == "tchebycheff"),
+        (ACCRUED, getattr(cfg, "accrued", False)),
     ):  # fmt: skip
         out[index] = float(value)
     out[N_PARAMS:] = per_objective if np.ndim(cfg.p_i) else []
