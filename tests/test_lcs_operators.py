@@ -458,6 +458,35 @@ def test_deletion_vote_hand_values(path):
         assert kernels.deletion_slot(num, asz, exp, fit, 20, 0.1, u) == expected
 
 
+def test_deletion_vote_of_a_vector_fitness_uses_its_mean(path):
+    """MOXCS: F is the mean of the fitness vector. <F> = ((0.02 + 0) / 2 + (1.6 + 0) / 2) / 3 = 0.27;
+    slot 0 (F = 0.01, experienced) is below 0.1 <F>: vote 10 * 0.27 / 0.01 = 270; slot 1: 2 * 5 = 10."""
+    num = np.array([1, 2], dtype=np.int64)
+    asz = np.array([10.0, 5.0])
+    exp = np.array([30, 30], dtype=np.int64)
+    fit = np.array([[0.02, 0.0], [1.6, 0.0]])
+    for u, expected in [(269.9 / 280, 0), (270.1 / 280, 1)]:
+        assert kernels.deletion_slot(num, asz, exp, fit, 20, 0.1, u) == expected
+
+
+def test_deletion_of_an_underflowed_fitness_does_not_divide_by_zero(path):
+    """A fitness of exactly 0 (underflow) gets the largest finite vote instead of a ZeroDivisionError."""
+    num = np.array([1, 1], dtype=np.int64)
+    exp = np.array([30, 30], dtype=np.int64)
+    fit = np.array([[0.5], [0.0]])
+    assert kernels.deletion_slot(num, np.ones(2), exp, fit, 20, 0.1, 0.5) == 1
+
+
+def test_high_water_mark_bounds_every_occupied_slot():
+    core = make_core(spaces.MultiBinary(3))
+    assert core.pop.high_water == 0
+    slots = [add(core, c) for c in ("1##", "0##", "#1#")]
+    assert core.pop.high_water == max(slots) + 1
+    core.pop.remove(slots[-1])  # freeing a slot never lowers the mark
+    assert core.pop.high_water == max(slots) + 1
+    assert add(core, "##1") == slots[-1]  # the lowest free slot is reused
+
+
 def test_delete_from_population_decrements_numerosity_first():
     core = make_core(config=XCSConfig(n=3), rng=ScriptedRNG(randoms=[0.0, 0.0]))
     a = add(core, "###", num=2, asz=1.0)

@@ -201,6 +201,7 @@ def add(P, a, b, act, w, p, eps, fit, ts, asz):
     fits[slot] = fit
     uid[slot] = counter[0]
     counter[0] += 1
+    counter[1] = max(counter[1], slot + 1)
     return slot
 
 
@@ -208,10 +209,11 @@ def add(P, a, b, act, w, p, eps, fit, ts, asz):
 def delete(P, prm, rng):
     """DELETE FROM POPULATION: above N micro-classifiers, one loses numerosity by roulette on the
     deletion vote (``kernels.deletion_slot``)."""
-    num = P[4]
-    if micro_size(num) <= prm[N_MAX]:
+    num, hw = P[4], P[12][1]
+    if micro_size(num[:hw]) <= prm[N_MAX]:
         return
-    slot = deletion_slot(num, P[7], P[5], P[10], int(prm[THETA_DEL]), prm[DELTA], uniform(rng))
+    slot = deletion_slot(num[:hw], P[7][:hw], P[5][:hw], P[10][:hw], int(prm[THETA_DEL]), prm[DELTA],
+                         uniform(rng))  # fmt: skip
     if num[slot] > 1:
         num[slot] -= 1
     else:
@@ -222,7 +224,8 @@ def delete(P, prm, rng):
 @jit
 def insert(P, a, b, act, w, p, eps, fit, asz, t):
     """INSERT IN POPULATION: an identical classifier gains numerosity, else the child is added."""
-    same = identical(P[0], P[1], P[2], P[3], P[4], a, b, act, w)
+    hw = P[12][1]
+    same = identical(P[0][:hw], P[1][:hw], P[2][:hw], P[3][:hw], P[4][:hw], a, b, act, w)
     if same >= 0:
         P[4][same] += 1
         return same
@@ -248,9 +251,10 @@ def cover_genes(raw, R, prm, rng):
 
 @jit
 def match(P, x, R):
+    hw = P[12][1]
     if R[0]:
-        return match_ternary(P[0], P[1], P[4], x)
-    return match_interval(P[0], P[1], P[4], x)
+        return match_ternary(P[0][:hw], P[1][:hw], P[4][:hw], x)
+    return match_interval(P[0][:hw], P[1][:hw], P[4][:hw], x)
 
 
 @jit

@@ -17,6 +17,9 @@ import numpy as np
 
 from agents.lcs import backend
 
+# The smallest normal float: the divisor of a deletion vote whose fitness has underflowed to zero.
+TINY = float(np.finfo(np.float64).tiny)
+
 # ---------------------------------------------------------------------------------------------- matching
 
 
@@ -241,6 +244,12 @@ def update_set(idx, targets, weight, num, exp, p, eps, asz, fit, scale, beta, al
 
 @backend.jit
 def _deletion_slot_nb(num, asz, exp, fit, theta_del, delta, u):  # pragma: no cover
+    # Deletion runs after every GA child, so on a large population it dominates the run time. Hence
+    # two passes and a binary search of the wheel (the numpy path's cumsum/searchsorted, summed in the
+    # same order), and the two tests of a "low fitness" vote joined into one rarely taken branch (the
+    # experience test alone is a coin flip the CPU mispredicts). Both sides of "F/n < delta <F>" are
+    # summed over the k objectives (k times the means): exact when k is a power of two, as it is for
+    # XCS and the bi-objective MOXCS, so the textbook formula picks the same slots.
     n, k_obj = fit.shape
     fit_sum = 0.0
     num_sum = 0
@@ -249,33 +258,26 @@ def _deletion_slot_nb(num, asz, exp, fit, theta_del, delta, u):  # pragma: no co
             f = fit[i, 0]
             for o in range(1, k_obj):
                 f = f + fit[i, o]
-            fit_sum += f / k_obj
+            fit_sum += f
             num_sum += num[i]
     av_fit = fit_sum / num_sum
+    bar = delta * av_fit
+    wheel = np.empty(n)  # the running vote sum; free slots repeat it, so the search never lands on one
+    last = -1
     vote_sum = 0.0
-    votes = np.zeros(n)
     for i in range(n):
         if num[i] > 0:
             f = fit[i, 0]
             for o in range(1, k_obj):
                 f = f + fit[i, o]
-            f = f / k_obj
             vote = asz[i] * num[i]
-            micro = f / num[i]
-            if exp[i] > theta_del and micro < delta * av_fit:
-                vote = vote * av_fit / micro
-            votes[i] = vote
+            if (exp[i] > theta_del) & (f < bar * num[i]):  # one branch, rarely taken
+                vote = vote * av_fit * num[i] / max(f, TINY)
             vote_sum += vote
-    choice = u * vote_sum
-    acc = 0.0
-    last = -1
-    for i in range(n):
-        if num[i] > 0:
-            acc += votes[i]
             last = i
-            if acc > choice:
-                return i
-    return last
+        wheel[i] = vote_sum
+    j = np.searchsorted(wheel, u * vote_sum, side="right")
+    return j if j < n else last
 
 
 def _deletion_slot_np(num, asz, exp, fit, theta_del, delta, u):
@@ -284,13 +286,11 @@ def _deletion_slot_np(num, asz, exp, fit, theta_del, delta, u):
     f = fit[active, 0]
     for o in range(1, k_obj):
         f = f + fit[active, o]
-    f = f / k_obj
     n = num[active]
     av_fit = np.cumsum(f)[-1] / n.sum()
-    micro = f / n
     vote = asz[active] * n
-    low = (exp[active] > theta_del) & (micro < delta * av_fit)
-    vote = np.where(low, vote * av_fit / np.where(low, micro, 1.0), vote)
+    low = (exp[active] > theta_del) & (f < delta * av_fit * n)
+    vote = np.where(low, vote * av_fit * n / np.maximum(f, TINY), vote)
     acc = np.cumsum(vote)
     j = int(np.searchsorted(acc, u * acc[-1], side="right"))
     return int(active[min(j, active.size - 1)])
@@ -314,17 +314,26 @@ def deletion_slot(num, asz, exp, fit, theta_del, delta, u):
 
 @backend.jit
 def _identical_nb(cond_a, cond_b, action, weight, num, a, b, act, w):  # pragma: no cover - compiled
+    # Runs for every GA child over the whole population: blocks of 16 slots are first tested without a
+    # branch (almost none has the child's action and weight), and only a hit block is searched.
     n, width = cond_a.shape
-    for i in range(n):
-        if num[i] == 0 or action[i] != act or weight[i] != w:
+    for start in range(0, n, 16):
+        end = min(start + 16, n)
+        hit = False
+        for i in range(start, end):
+            hit |= (num[i] != 0) & (action[i] == act) & (weight[i] == w)
+        if not hit:
             continue
-        same = True
-        for j in range(width):
-            if cond_a[i, j] != a[j] or cond_b[i, j] != b[j]:
-                same = False
-                break
-        if same:
-            return i
+        for i in range(start, end):
+            if num[i] == 0 or action[i] != act or weight[i] != w:
+                continue
+            same = True
+            for j in range(width):
+                if cond_a[i, j] != a[j] or cond_b[i, j] != b[j]:
+                    same = False
+                    break
+            if same:
+                return i
     return -1
 
 

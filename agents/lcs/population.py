@@ -40,7 +40,10 @@ class Population:
         self.k = int(n_objectives)
         self.n_max = int(n_max)
         self.capacity_max = self.n_max + SLACK
-        self.counter = np.ones(1, dtype=np.int64)  # counter[0]: the next uid (the compiled GA advances it)
+        # counter[0]: the next uid; counter[1]: the high-water mark, one past the highest slot ever
+        # filled. Slots are filled lowest first, so the scans of every step (matching, the identical
+        # check, deletion) stop there instead of at the capacity, which doubling leaves half empty.
+        self.counter = np.array([1, 0], dtype=np.int64)
         self._allocate(min(self.capacity_max, INITIAL_SLOTS))
 
     # ---------------------------------------------------------------------------------- storage
@@ -63,6 +66,11 @@ class Population:
     @next_uid.setter
     def next_uid(self, value: int) -> None:
         self.counter[0] = int(value)
+
+    @property
+    def high_water(self) -> int:
+        """One past the highest slot filled so far: every occupied slot lies below it."""
+        return int(self.counter[1])
 
     def kernel_view(self) -> tuple[np.ndarray, ...]:
         """The arrays as the tuple ``P`` of :mod:`agents.lcs.steps` (conditions viewed as int64)."""
@@ -125,6 +133,7 @@ class Population:
         self.fit[slot] = fit
         self.uid[slot] = self.next_uid
         self.next_uid += 1
+        self.counter[1] = max(self.high_water, slot + 1)
         return slot
 
     def remove(self, slot: int) -> None:
@@ -144,3 +153,5 @@ class Population:
         for name in FIELDS:
             setattr(self, name, np.array(arrays[name], dtype=self._dtype(name, FIELDS[name][1])))
         self.next_uid = int(next_uid)
+        live = np.flatnonzero(self.num)
+        self.counter[1] = int(live[-1]) + 1 if live.size else 0

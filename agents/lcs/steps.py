@@ -12,7 +12,8 @@ problem costs one compiled call per step.
 
 The population is passed as the tuple ``P = (cond_a, cond_b, action, weight, num, exp, ts, asz, p,
 eps, fit, uid, counter)`` of :class:`~agents.lcs.population.Population` (conditions as ``int64`` views;
-``counter[0]`` is the next uid). The representation is ``R = (ternary, n_genes, low, high)`` and the
+``counter[0]`` is the next uid, ``counter[1]`` the high-water mark below which every occupied slot lies,
+where the population scans stop). The representation is ``R = (ternary, n_genes, low, high)`` and the
 configuration the float vector of :func:`params`. The caller guarantees free slots for every classifier
 a call may add (``Population.ensure_room``; covering, whose count is open, returns ``done = False``
 when it runs out): numba cannot grow the arrays.
