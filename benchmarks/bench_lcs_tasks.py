@@ -28,8 +28,9 @@ Tasks (issue 5, acceptance):
   problems; then ``--tests`` greedy episodes (1000 steps at most, 1000 = no goal) from random starts.
   A seed's figure is its median steps-to-goal. Target: the median over seeds <= 160.
 - ``dst-moxcs``: ``MOXCS`` with interval conditions on ``MODeepSeaTreasure-v0`` (the thesis' treasure
-  values) for 3000 problems, in three "levels" (``dst_config``): ``linear`` and ``tchebycheff`` (that
-  ``scalarisation``, 21 weights) and ``accrued`` (Tchebycheff on the episode's return, 61 weights);
+  values), in three "levels" (``dst_config``): ``linear`` and ``tchebycheff`` (that ``scalarisation``,
+  21 weights, 3000 problems) and ``accrued`` (Tchebycheff on the episode's return, 61 weights,
+  single-cell intervals, 6000 problems);
   then a greedy episode from (0, 0) for each of 101 evaluation weights (time, treasure) and each
   learned weight. A seed's figure is the number of the 10 treasures some weight reaches. Target: all
   10 (every seed).
@@ -230,20 +231,26 @@ def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], probl
 
 
 # ---------------------------------------------------------------------------- Deep Sea Treasure MOXCS
-DST_PROBLEMS = 3000
+DST_PROBLEMS = {"linear": 3000, "tchebycheff": 3000, "accrued": 6000}
 DST_WEIGHTS = 21
 DST_ACCRUED_WEIGHTS = 61
 DST_LEVELS = ("linear", "tchebycheff", "accrued")
 
 
 def dst_config(level: str) -> MOXCSConfig:
-    """Interval MOXCS for DST: covering spread s_0 = 2, no exploit problems, p_explr = 0.5 (with 1.0 the
-    far treasures are rarely met from (0, 0)). ``linear`` and ``tchebycheff``: that scalarisation, 21
-    weights (N = 30,000), gamma 0.9. ``accrued``: Tchebycheff on the episode's return (``accrued=True``)
-    undiscounted (gamma 1, as the treasures are scored), with 61 weights (N = 90,000): on this front the
-    weights that prefer 200 or 320 span only 0.01-0.03, so 21 or 41 evenly spread weights can miss them."""
+    """Interval MOXCS for DST: no exploit problems, p_explr = 0.5 (with 1.0 the far treasures are rarely
+    met from (0, 0)). ``linear`` and ``tchebycheff``: that scalarisation, 21 weights (N = 30,000), gamma
+    0.9, covering spread s_0 = 2 (3000 problems). ``accrued``: Tchebycheff on the episode's return
+    (``accrued=True``) undiscounted (gamma 1, as the treasures are scored), 61 weights (N = 90,000), as
+    the weights that prefer 200 or 320 span only 0.01-0.03 of this front, and s_0 = 0 (6000 problems).
+
+    Why s_0 = 0: no interval over two or more cells is accurate on DST. Under a Pareto-optimal policy
+    two adjacent cells either head for different treasures or lie one step apart on shortest paths to
+    the same one (the grid is bipartite), so their returns differ by at least a step, 1/20 of the time
+    range and five times eps_0. A wider interval only blurs the prediction of every cell it spans, and
+    the blur is what made the narrow middle treasures flip (docs/agents/moxcs.md)."""
     if level == "accrued":
-        return MOXCSConfig(n=90_000, n_weights=DST_ACCRUED_WEIGHTS, s_0=2, p_explore=0.5, gamma=1.0,
+        return MOXCSConfig(n=90_000, n_weights=DST_ACCRUED_WEIGHTS, s_0=0, p_explore=0.5, gamma=1.0,
                            explore_exploit=False, scalarisation="tchebycheff", accrued=True)  # fmt: skip
     return MOXCSConfig(n=30_000, n_weights=DST_WEIGHTS, s_0=2, p_explore=0.5, explore_exploit=False,
                        scalarisation=level)  # fmt: skip
@@ -297,6 +304,11 @@ def _call(args: tuple) -> dict:
     return fn(*rest)
 
 
+def _problems(default: int | dict[str, int], level: str) -> int:
+    """A task's problem count: one for every level, or one per level."""
+    return default[level] if isinstance(default, dict) else default
+
+
 def run_task(
     task: str,
     seeds: int = 5,
@@ -309,7 +321,7 @@ def run_task(
     """Run every (level, seed) of ``task``; return per level the seed results and the share solved."""
     fn, all_levels, default_problems, target = TASKS[task]
     jobs = [
-        (fn, level, seed, overrides or {}, problems or default_problems, tests)
+        (fn, level, seed, overrides or {}, problems or _problems(default_problems, level), tests)
         for level in (levels or all_levels)
         for seed in range(seeds)
     ]

@@ -65,9 +65,10 @@ def test_dst_task_reports_the_treasure_of_every_weight(level):
 
 @pytest.mark.slow
 def test_moxcs_reaches_every_dst_treasure():
-    """Issue 5: interval MOXCS on DST (Tchebycheff on the accrued return, 61 weights) reaches each of the
-    10 treasures from (0, 0) for some weight, in every seed of 10; prints which time weights reach which
-    treasure. (The linear and plain Tchebycheff levels, which do not, run in the benchmark.)"""
+    """Issue 5: interval MOXCS on DST (Tchebycheff on the accrued return, 61 weights, single-cell
+    intervals, 6000 problems) reaches each of the 10 treasures from (0, 0) for some weight, in every seed
+    of 10; prints which time weights reach which treasure (about 17 minutes on 2 cores). The linear and
+    plain Tchebycheff levels, which do not, run in the benchmark."""
     out = bench.run_task("dst-moxcs", seeds=10, workers=2, levels=("accrued",))
     _report(out)
     assert out["accrued"]["met"], out["accrued"]["share"]
