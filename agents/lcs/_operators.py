@@ -650,10 +650,8 @@ def step(P, R, prm, rng, raw, x, t, explore, weight, p_explore, gamma, normalise
                 present[a] = True
                 n_present += 1
                 break
-    if prm[ACCRUED] > 0.0:
-        scores = scalarise(acc + disc * pa, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
-    else:
-        scores = scalarise(pa, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
+    ranked = acc + disc * pa if prm[ACCRUED] > 0.0 else pa
+    scores = scalarise(ranked, weights, lo, hi, normalise, prm[TCHEBY] > 0.0)
     if n_present == 0:
         action = below(rng, n_actions)
     elif explore and uniform(rng) < p_explore:
