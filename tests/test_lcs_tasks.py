@@ -82,3 +82,14 @@ def test_xcs_mountain_car_steps_to_goal():
     _report(out)
     level = out["MountainCar"]
     assert level["met"], level["median_steps"]
+
+
+def test_coinrun_route_count_of_env5():
+    """The yardstick of the <= 7 decisions targets (``bench_coinrun_routes.py``): of the 117,649 sequences
+    of 6 decisions exactly 6 end on Env5's coin, and none shorter does."""
+    import bench_coinrun_routes as routes
+
+    counts = routes.route_counts("Env5", extra=0)
+    assert [d for d, *_ in counts] == [1, 2, 3, 4, 5, 6]
+    assert [wins for _d, wins, *_ in counts] == [0, 0, 0, 0, 0, 6]
+    assert counts[-1][2:] == (489, 17)  # distinct engine states at depth 6; neighbors codes up to it
