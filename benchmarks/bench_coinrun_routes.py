@@ -37,6 +37,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from bench_lcs_tasks import coin_decisions, score_coins  # the same greedy scoring as the issue-5 tasks
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, XCS, MOXCSConfig, QLearning, QLearningConfig, XCSConfig
@@ -152,37 +153,17 @@ def greedy_seed(args: tuple[str, str, int, int]) -> tuple[str, str, int, int, in
         env = HiddenBits(gym.make(f"CoinRun-{level}-v0"))
         agent = XCS(env.observation_space, env.action_space, XCSConfig.thesis_coinrun(), seed)
     agent.learn(env, problems)
-    obs, info = env.reset(seed=10_000)
-    n, done = 0, False
-    while not done:
-        obs, _r, term, trunc, info = env.step(agent.act(obs))
-        n += 1
-        done = term or trunc
-    return learner, level, seed, problems, (n if info["coins_collected"] else None)
+    return learner, level, seed, problems, coin_decisions(env, agent, seed=10_000)
 
 
 def moxcs_seed(args: tuple[str, int, int]) -> tuple[str, int, int]:
     """One seed of part 5: weights that reach their coin, weights counted."""
-    from bench_lcs_tasks import COINRUN_GAMMA, EVAL_WEIGHTS, coin_for_weight
-
     level, seed, problems = args
     env = StateCode(gym.make(f"MOCoinRunStepVsReward-{level}-v0"))
     cfg = MOXCSConfig.thesis_coinrun().replace(p_hash=0.0, p_i=(60.0, -1.0))
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     agent.learn(env, problems)
-    front = env.unwrapped.pareto_front(COINRUN_GAMMA)
-    solved = counted = 0
-    for w in EVAL_WEIGHTS:
-        want = coin_for_weight(front, w)
-        obs, _ = env.reset(seed=10_000)
-        done, coin = False, 0.0
-        while not done:
-            obs, r, term, trunc, _ = env.step(agent.act(obs, w))
-            coin = max(coin, float(r[0]))
-            done = term or trunc
-        if want is not None:
-            counted += 1
-            solved += coin == want
+    solved, counted, _rows = score_coins(env, agent)
     return level, solved, counted
 
 

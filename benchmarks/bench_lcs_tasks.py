@@ -75,6 +75,17 @@ def _config(base: Any, overrides: dict[str, Any]) -> Any:
 
 
 # ------------------------------------------------------------------------------------ CoinRun XCS
+def coin_decisions(env: gym.Env, agent: Any, seed: int) -> int | None:
+    """One greedy episode of a scalar agent from ``reset(seed=seed)``: its decisions to the coin (None: no coin)."""
+    obs, info = env.reset(seed=seed)
+    n, done = 0, False
+    while not done:
+        obs, _r, term, trunc, info = env.step(agent.act(obs))
+        n += 1
+        done = term or trunc
+    return n if info["coins_collected"] > 0 else None
+
+
 def coinrun_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
     """One seed: learn ``problems`` problems, then ``tests`` greedy episodes from the start."""
     env = gym.make(f"CoinRun-{level}-v0")
@@ -84,15 +95,9 @@ def coinrun_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems:
     decisions, solved = [], 0
     test_env = gym.make(f"CoinRun-{level}-v0")
     for k in range(tests):
-        obs, info = test_env.reset(seed=10_000 + k)
-        n, done = 0, False
-        while not done:
-            obs, _r, term, trunc, info = test_env.step(agent.act(obs))
-            n += 1
-            done = term or trunc
-        coin = info["coins_collected"] > 0
-        decisions.append(n if coin else None)
-        solved += bool(coin and n <= COINRUN_XCS_MAX_DECISIONS)
+        n = coin_decisions(test_env, agent, seed=10_000 + k)
+        decisions.append(n)
+        solved += bool(n is not None and n <= COINRUN_XCS_MAX_DECISIONS)
     return {
         "level": level,
         "seed": seed,
@@ -114,15 +119,9 @@ def coin_for_weight(front: np.ndarray, w: np.ndarray) -> float | None:
     return FAR_COIN if best[0] == front[:, 0].max() else NEAR_COIN
 
 
-def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
-    """One seed: learn, then one greedy episode per evaluation weight; which coin each reaches."""
-    env_id = f"MOCoinRunStepVsReward-{level}-v0"
-    env = gym.make(env_id)
-    cfg = _config(MOXCSConfig.thesis_coinrun(), overrides)
-    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
-    t0 = time.perf_counter()
-    agent.learn(env, problems)
-    test_env = gym.make(env_id)
+def score_coins(test_env: gym.Env, agent: Any) -> tuple[int, int, list[tuple]]:
+    """One greedy episode per evaluation weight: ``(reached their coin, weights counted, per-weight rows
+    (w_coin, wanted coin, coin reached, decisions))``; exact ties on the front are not counted."""
     front = test_env.unwrapped.pareto_front(COINRUN_GAMMA)
     rows, solved, counted = [], 0, 0
     for w in EVAL_WEIGHTS:
@@ -138,6 +137,18 @@ def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problem
             counted += 1
             solved += coin == want
         rows.append((round(float(w[0]), 1), want, coin, n))
+    return solved, counted, rows
+
+
+def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """One seed: learn, then one greedy episode per evaluation weight; which coin each reaches."""
+    env_id = f"MOCoinRunStepVsReward-{level}-v0"
+    env = gym.make(env_id)
+    cfg = _config(MOXCSConfig.thesis_coinrun(), overrides)
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
+    t0 = time.perf_counter()
+    agent.learn(env, problems)
+    solved, counted, rows = score_coins(gym.make(env_id), agent)
     return {
         "level": level,
         "seed": seed,
