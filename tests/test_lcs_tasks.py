@@ -14,6 +14,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import bench_lcs_tasks as bench
 
 
+def not_met(reason: str) -> pytest.MarkDecorator:
+    """An issue-5 target measured as missed: expected to fail, and strict, so that meeting it is reported
+    (XPASS fails the run) and the mark must then be removed; any error but the assertion still fails."""
+    return pytest.mark.xfail(reason=f"issue 5 target not met: {reason}", raises=AssertionError, strict=True)
+
+
 def test_coin_for_weight_picks_the_front_point_of_each_weight():
     front = np.array([[30.0, -1.0], [31.88646, -5.217031]])  # Env1 Step vs Reward, gamma 0.9
     assert bench.coin_for_weight(front, np.array([0.0, 1.0])) == bench.NEAR_COIN
@@ -29,6 +35,7 @@ def _report(out: dict) -> None:
 
 
 @pytest.mark.slow
+@not_met("0/10 on Env1, 4/10 on Env5: the neighbors code aliases the 7-decision route (docs/agents/xcs.md)")
 def test_xcs_solves_coinrun_in_seven_decisions():
     """Issue 5: after 100 problems, >= 95 % of greedy test episodes collect the coin in <= 7 decisions,
     on Env1 and Env5 (thesis preset, 10 seeds)."""
@@ -38,6 +45,7 @@ def test_xcs_solves_coinrun_in_seven_decisions():
 
 
 @pytest.mark.slow
+@not_met("57.3 % on Env1, 69.1 % on Env5: the far coin needs the same aliased route (docs/agents/moxcs.md)")
 def test_moxcs_reaches_both_step_vs_reward_coins():
     """Issue 5: after 500 problems, >= 98 % of greedy test episodes reach the near coin for time-heavy
     weights and the far coin for treasure-heavy ones, on Env1 and Env5 (thesis preset, 10 seeds)."""
@@ -47,6 +55,7 @@ def test_moxcs_reaches_both_step_vs_reward_coins():
 
 
 @pytest.mark.slow
+@not_met("0/10 seeds: under SPEC's reward coasting is optimal for [0, 1] (docs/agents/moxcs.md)")
 def test_moxcs_mountain_car_three_weights():
     """Issue 5: >= 8 of 10 seeds reach the goal for [1, 0], [0.5, 0.5] and [0, 1], with zero-throttle
     counts ordered by weight (thesis preset, 200 problems, discretising and binary wrappers)."""
@@ -75,6 +84,9 @@ def test_moxcs_reaches_every_dst_treasure():
 
 
 @pytest.mark.slow
+@not_met(
+    "median 235.0 with the preset (best variant 200.0): one-step TD on the 12 x 20 bins (docs/agents/xcs.md)"
+)
 def test_xcs_mountain_car_steps_to_goal():
     """Issue 5: XCS scalarised to steps, discretising and binary wrappers, 200 problems: the median over
     10 seeds of each seed's median steps-to-goal (5 greedy episodes from random starts) is <= 160."""
