@@ -57,7 +57,10 @@ Q_CONFIG = QLearningConfig(
 
 def route_counts(level: str, extra: int = 1) -> list[tuple[int, int, int, int]]:
     """Per depth ``d`` up to the shortest + ``extra``: ``(d, coin sequences of length d, distinct engine
-    states at depth d, distinct neighbors codes among all states up to depth d)``."""
+    states at depth d, distinct neighbors codes among all states up to depth d)``.
+
+    Not ``env.search``: that keeps one shortest path per outcome and merges states across depths, while
+    counting sequences needs every path, layer by layer."""
     u = gym.make(f"CoinRun-{level}-v0").unwrapped
     u.reset(seed=0)
     engine = u.engine
@@ -77,8 +80,11 @@ def route_counts(level: str, extra: int = 1) -> list[tuple[int, int, int, int]]:
                     continue
                 key = engine.key()
                 seen = nxt.get(key)
-                nxt[key] = (engine.get_state(), paths) if seen is None else (seen[0], seen[1] + paths)
-                codes.add(u.neighbors())
+                if seen is None:  # a new state: its code is new to this layer at most once
+                    nxt[key] = (engine.get_state(), paths)
+                    codes.add(u.neighbors())
+                else:
+                    nxt[key] = (seen[0], seen[1] + paths)
         out.append((d, wins, len(nxt), len(codes)))
         if wins and shortest is None:
             shortest = d
