@@ -169,7 +169,7 @@ def moxcs_seed(args: tuple[str, int, int]) -> tuple[str, int, int]:
     cfg = MOXCSConfig.thesis_coinrun().replace(p_hash=0.0, p_i=(60.0, -1.0))
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     agent.learn(env, problems)
-    solved, counted, _rows = score_coins(env, agent)
+    solved, counted, _rows = score_coins(env, agent, cfg.gamma)
     return level, solved, counted
 
 

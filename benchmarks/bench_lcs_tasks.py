@@ -16,7 +16,7 @@ Tasks (issue 5, acceptance):
   ``MOCoinRunStepVsReward-Env1-v0`` and ``-Env5-v0`` (reward [coin value, -1 per decision]) for 500
   problems; then a greedy test episode per evaluation weight (11 weights (w_coin, w_time), from (0, 1)
   to (1, 0)). The coin a weight should reach is the one whose front point (``pareto_front(gamma)``,
-  gamma 0.9 as in learning) is best for it: the near coin 2 (30) for time-heavy weights, the far coin 1
+  with the learning gamma: 0.9 in the preset, or a ``--set gamma=...`` variant's) is best for it: the near coin 2 (30) for time-heavy weights, the far coin 1
   (60) for treasure-heavy ones. Target: >= 98 % of the test episodes reach their coin.
 - ``mountaincar-moxcs``: ``MOXCS`` (``MOXCSConfig.thesis_mountain_car()``) on
   ``MOMountainCarZeroThrottle-v0`` with ``DiscretizeObservation`` and ``BinaryObservation`` for 200
@@ -119,10 +119,11 @@ def coin_for_weight(front: np.ndarray, w: np.ndarray) -> float | None:
     return FAR_COIN if best[0] == front[:, 0].max() else NEAR_COIN
 
 
-def score_coins(test_env: gym.Env, agent: Any) -> tuple[int, int, list[tuple]]:
+def score_coins(test_env: gym.Env, agent: Any, gamma: float = COINRUN_GAMMA) -> tuple[int, int, list[tuple]]:
     """One greedy episode per evaluation weight: ``(reached their coin, weights counted, per-weight rows
-    (w_coin, wanted coin, coin reached, decisions))``; exact ties on the front are not counted."""
-    front = test_env.unwrapped.pareto_front(COINRUN_GAMMA)
+    (w_coin, wanted coin, coin reached, decisions))``; the wanted coin is the one of
+    ``pareto_front(gamma)`` (the learning gamma) best for the weight; exact ties are not counted."""
+    front = test_env.unwrapped.pareto_front(gamma)
     rows, solved, counted = [], 0, 0
     for w in EVAL_WEIGHTS:
         want = coin_for_weight(front, w)
@@ -148,7 +149,7 @@ def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problem
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     t0 = time.perf_counter()
     agent.learn(env, problems)
-    solved, counted, rows = score_coins(gym.make(env_id), agent)
+    solved, counted, rows = score_coins(gym.make(env_id), agent, cfg.gamma)
     return {
         "level": level,
         "seed": seed,
@@ -328,13 +329,15 @@ def run_task(
     tests: int = 10,
     workers: int = 1,
     levels: tuple[str, ...] | None = None,
+    first_seed: int = 0,
 ) -> dict[str, dict]:
-    """Run every (level, seed) of ``task``; return per level the seed results and the share solved."""
+    """Run every (level, seed) of ``task`` for the seeds ``first_seed .. first_seed + seeds - 1``;
+    return per level the seed results and the share solved."""
     fn, all_levels, default_problems, target = TASKS[task]
     jobs = [
         (fn, level, seed, overrides or {}, problems or _problems(default_problems, level), tests)
         for level in (levels or all_levels)
-        for seed in range(seeds)
+        for seed in range(first_seed, first_seed + seeds)
     ]
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
@@ -373,6 +376,9 @@ def main() -> None:
     )
     parser.add_argument("task", choices=sorted(TASKS))
     parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument(
+        "--first-seed", type=int, default=0, help="seeds first-seed .. first-seed + seeds - 1"
+    )
     parser.add_argument("--problems", type=int, default=None)
     parser.add_argument("--tests", type=int, default=10)
     parser.add_argument("--workers", type=int, default=1)
@@ -381,7 +387,9 @@ def main() -> None:
     args = parser.parse_args()
     overrides = _parse_set(args.set)
     t0 = time.perf_counter()
-    out = run_task(args.task, args.seeds, overrides, args.problems, args.tests, args.workers, args.level)
+    out = run_task(
+        args.task, args.seeds, overrides, args.problems, args.tests, args.workers, args.level, args.first_seed
+    )
     print(f"{args.task} overrides={overrides} problems={args.problems or TASKS[args.task][2]}")
     for name, level in out.items():
         for r in level["seeds"]:
