@@ -6,6 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from mo_lcs_envs.envs.coinrun import SearchBudgetExceeded
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.envs.coinrun.env import CoinRun, MOCoinRun
 
@@ -246,8 +247,37 @@ def test_search_refuses_to_answer_over_budget():
 
 
 def test_action_bias_has_no_front():
+    env = gym.make("MOCoinRun-Env1-v0").unwrapped
     with pytest.raises(ValueError, match="pareto_front"):
-        gym.make("MOCoinRun-Env1-v0").unwrapped.pareto_front()
+        env.pareto_front()
+    assert not env.has_pareto_front(0.9)
+    assert not gym.make("CoinRun-Env1-v0").unwrapped.has_pareto_front()
+    multi = gym.make("MOCoinRunMultiCoin-Env5-v0").unwrapped
+    assert multi.has_pareto_front(1.0) and not multi.has_pareto_front(0.9)
+    assert gym.make("MOCoinRunStepVsReward-Env1-v0").unwrapped.has_pareto_front(0.9)
+
+
+def test_pareto_front_is_searched_once_per_env(monkeypatch):
+    env = gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped
+    first = env.pareto_front(0.9)
+    calls = []
+    monkeypatch.setattr(env, "search", lambda *a, **k: calls.append(a) or {})
+    again = env.pareto_front(0.9)
+    np.testing.assert_array_equal(again, first)
+    assert calls == []  # answered from the cache
+    again[0, 0] = -1.0  # a copy: the caller cannot corrupt the cache
+    np.testing.assert_array_equal(env.pareto_front(0.9), first)
+    env.pareto_front(1.0)
+    assert len(calls) == 1  # another gamma is another search
+
+
+def test_a_front_over_budget_is_refused_again_without_a_search(monkeypatch):
+    env = gym.make("MOCoinRunStepVsReward-Env1-v0").unwrapped
+    with pytest.raises(SearchBudgetExceeded, match="more than 10 states"):
+        env.pareto_front(0.9, max_states=10)
+    monkeypatch.setattr(env, "search", lambda *a, **k: pytest.fail("searched again"))
+    with pytest.raises(SearchBudgetExceeded, match="more than 10 states"):
+        env.pareto_front(0.9, max_states=10)
 
 
 def test_neighbors_is_24_bits_in_env1_env5_and_shared_by_pairs():

@@ -8,6 +8,7 @@ import pytest
 from helpers import MOVE_OF_NAME, bfs_paths
 
 import mo_lcs_envs  # noqa: F401
+from mo_lcs_envs.core.pareto import SearchBudgetExceeded
 from mo_lcs_envs.evaluation import (
     cardinality,
     check_weights,
@@ -171,6 +172,32 @@ def test_envs_without_cells_get_start_and_task_metrics():
     assert result["zero_throttle_per_weight"] == [0, 0, 0]
     ref = reference_point(gym.make("MOMountainCarZeroThrottle-v0"))
     np.testing.assert_array_equal(ref, [-1000.0, -1000.0])
+
+
+@pytest.mark.parametrize("env_id", ["CoinRun-Env1-v0", "MOCoinRun-Env1-v0", "MOCoinRunMultiCoin-Env5-v0"])
+def test_coinrun_ids_without_a_front_are_evaluated_without_front_metrics(env_id):
+    env = gym.make(env_id)
+    dim = getattr(env.unwrapped, "reward_dim", 1)
+    weights = [[1.0]] if dim == 1 else [[0.5, 0.5]]
+    result = evaluate(PushRight(), env, weights=weights, gamma=0.9)
+    assert "defines no front at gamma=0.9" in result["front_unavailable"]
+    assert "front_recall" not in result and "igd" not in result and "hv_start_star" not in result
+    assert result["steps_per_weight"][0] >= 1 and "coins_per_weight" in result
+
+
+def test_a_front_over_budget_is_reported_not_scored(monkeypatch):
+    env = gym.make("MOCoinRunStepVsReward-Env1-v0")
+
+    def over_budget(gamma):
+        raise SearchBudgetExceeded("the search visited more than 10 states without finishing")
+
+    monkeypatch.setattr(env.unwrapped, "pareto_front", over_budget)
+    result = evaluate(PushRight(), env, weights=[[0.5, 0.5]], gamma=0.9)
+    assert "more than 10 states" in result["front_unavailable"] and "front_recall" not in result
+    with_front = evaluate(
+        PushRight(), gym.make("MOCoinRunStepVsReward-Env1-v0"), weights=[[0.5, 0.5]], gamma=0.9
+    )
+    assert "front_unavailable" not in with_front and "front_recall" in with_front
 
 
 # Expected values printed by tests/data/morl_baselines_fixture.py: morl-baselines 1.3.0's

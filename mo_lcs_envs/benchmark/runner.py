@@ -388,7 +388,7 @@ def summarise(experiment: Experiment, seed_results: Sequence[Mapping[str, Any]])
     checkpoints = []
     for i, problem in enumerate(experiment.checkpoints):
         row: dict[str, Any] = {"problem": problem}
-        for metric in (*SUMMARY_METRICS, "env_steps", "op_per_weight"):
+        for metric in (*SUMMARY_METRICS, "env_steps", "op_per_weight", "steps_per_weight"):
             values = [c[i][metric] for c in curves if metric in c[i]]
             if not values:
                 continue
@@ -430,6 +430,9 @@ def format_table(summary: Mapping[str, Any], thesis: Mapping[str, str] | None = 
     if "op_per_weight" in final:
         per = final["op_per_weight"]["mean"]
         lines.append(f"{'op per weight':<18} " + " ".join(f"{v:.2f}" for v in per))
+    if "steps_per_weight" in final:  # the greedy episode from the start: CoinRun's decisions to the coin
+        per = final["steps_per_weight"]["mean"]
+        lines.append(f"{'steps per weight':<18} " + " ".join(_fmt(v) for v in per))
     lines.append(
         f"time: learning {summary['learn_seconds']:.1f} s, evaluation {summary['eval_seconds']:.1f} s "
         f"({100 * summary['eval_share']:.0f} % evaluation)"

@@ -14,6 +14,11 @@ import numpy as np
 DUPLICATE_ATOL = 1e-12
 
 
+class SearchBudgetExceeded(RuntimeError):
+    """A front search visited more states than its budget before it finished, so its answer would be
+    incomplete (CoinRun's ``search`` and ``pareto_front``); a ``RuntimeError``."""
+
+
 def as_points(points: Iterable[Iterable[float]] | np.ndarray, *, name: str = "points") -> np.ndarray:
     """Return ``points`` as a finite 2-D float64 array, raising ``ValueError`` naming ``name``."""
     array = np.asarray(points, dtype=np.float64)

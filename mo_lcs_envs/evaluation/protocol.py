@@ -15,7 +15,7 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from mo_lcs_envs.core.pareto import as_points, non_dominated
+from mo_lcs_envs.core.pareto import SearchBudgetExceeded, as_points, non_dominated
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
 # AGENTS-SPEC §3: a learned return attains the optimum when within this relative tolerance.
@@ -333,6 +333,25 @@ def evaluate(
     }
 
 
+def _start_front(base: Any, gamma: float, result: dict[str, Any]) -> np.ndarray | None:
+    """The exact start-state front of an env without open cells (CoinRun's, found by search), or None
+    when it defines none for ``gamma`` (single-objective and Action Bias ids; Multi-Coin below gamma 1)
+    or its search exceeds the budget; then ``result["front_unavailable"]`` says why, and the
+    front-based metrics are left out rather than scored against a wrong front."""
+    if not hasattr(base, "pareto_front"):
+        return None
+    if hasattr(base, "has_pareto_front") and not base.has_pareto_front(gamma):
+        result["front_unavailable"] = (
+            f"{base.spec.id if base.spec else type(base).__name__} defines no front at gamma={gamma}"
+        )
+        return None
+    try:
+        return np.asarray(base.pareto_front(gamma), dtype=np.float64)
+    except SearchBudgetExceeded as error:
+        result["front_unavailable"] = str(error)
+        return None
+
+
 def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma: float) -> dict[str, Any]:
     base = env.unwrapped
     taken: list[list] = [[] for _ in weights]
@@ -350,8 +369,8 @@ def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma:
     }
     ref = reference_point(env, gamma)
     result["hv_start"] = hypervolume(returns, ref)
-    if hasattr(base, "pareto_front"):  # e.g. CoinRun's start-state front, found by search
-        front = base.pareto_front(gamma)
+    front = _start_front(base, gamma, result)
+    if front is not None:
         result["hv_start_star"] = hypervolume(front, ref)
         result["igd"] = igd(front, estimate)
         result["front_recall"] = front_recall(returns, front)

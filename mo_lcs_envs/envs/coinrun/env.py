@@ -17,7 +17,7 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS
-from mo_lcs_envs.core.pareto import check_gamma, non_dominated
+from mo_lcs_envs.core.pareto import SearchBudgetExceeded, check_gamma, non_dominated
 from mo_lcs_envs.core.validation import check_action, check_cell
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.maps.coinrun_levels import LEVELS
@@ -174,6 +174,9 @@ class CoinRunBase(gym.Env):
             self._check_reachable()
 
         self._obs_cache: dict[tuple, np.ndarray] = {}
+        # pareto_front's answers (or its budget error) per (gamma, start, horizon, max_states): the level
+        # and the dynamics are fixed per instance, and the search can take minutes (Jump Block)
+        self._front_cache: dict[tuple, np.ndarray | SearchBudgetExceeded] = {}
         self._engine_steps = 0
         self._decisions = 0
         self._coins_collected = 0
@@ -392,7 +395,7 @@ class CoinRunBase(gym.Env):
         ``stop(found)``, called after each depth, ends the search early when it returns true. The env's
         episode is left untouched.
 
-        Raises ``RuntimeError`` when more than ``max_states`` distinct states are visited before the
+        Raises ``SearchBudgetExceeded`` (a ``RuntimeError``) when more than ``max_states`` distinct states are visited before the
         search ends (exhausted, ``stop`` or ``horizon``): its answer would be incomplete, and the exact
         float32 states of a level whose goal is far (or unreachable) can number in the tens of millions.
         """
@@ -404,7 +407,7 @@ class CoinRunBase(gym.Env):
         finally:
             self.engine.set_state(saved)
         if self._search_over_budget:
-            raise RuntimeError(
+            raise SearchBudgetExceeded(
                 f"the search visited more than {max_states:,} states without finishing (from "
                 f"{self.start if start is None else start}, {len(found)} outcome(s) found so far): pass a "
                 "smaller horizon= or a larger max_states="
@@ -479,16 +482,44 @@ class CoinRunBase(gym.Env):
         at ``gamma = 1``; rows sorted by the first objective. The search covers ``horizon`` decisions
         (default: the time limit) and stops as soon as the best coin value is reached, since every later
         return is dominated. Pure Python: Env1/Env5 take well under a second, Jump Block (coin 1 after
-        14 decisions) about a minute.
+        14 decisions) about a minute. The answer is cached on the env, so asking again (an evaluation at
+        every checkpoint) costs nothing; so is ``SearchBudgetExceeded``, raised again without a search.
         """
         gamma = check_gamma(gamma)
+        problem = self._front_problem(gamma)
+        if problem is not None:
+            raise ValueError(problem)
+        start = self.start if start is None else self._checked_free_cell(start, "start")
+        key = (gamma, start, horizon, max_states)
+        if key not in self._front_cache:
+            try:
+                self._front_cache[key] = self._pareto_front(gamma, start, horizon, max_states)
+            except SearchBudgetExceeded as error:
+                self._front_cache[key] = error
+        cached = self._front_cache[key]
+        if isinstance(cached, SearchBudgetExceeded):
+            raise SearchBudgetExceeded(*cached.args)
+        return cached.copy()
+
+    def has_pareto_front(self, gamma: float = 1.0) -> bool:
+        """Whether ``pareto_front(gamma)`` is defined for this id: the Step vs Reward, Jump Block and Jump
+        Left tasks at any ``gamma``, Multi-Coin at ``gamma = 1``. (It may still exceed its search budget:
+        Multi-Coin Env1's goal is unreachable by decisions.)"""
+        return self._front_problem(check_gamma(gamma)) is None
+
+    def _front_problem(self, gamma: float) -> str | None:
         if self.task not in ("step_vs_reward", "multi_coin"):
-            raise ValueError(
+            return (
                 f"pareto_front is defined for the step_vs_reward and multi_coin tasks, not {self.task!r}: "
                 "the Action Bias front grows with the time limit and the single-objective ids have none"
             )
         if self.task == "multi_coin" and gamma != 1.0:
-            raise ValueError("the Multi-Coin front is computed for gamma = 1 only")
+            return "the Multi-Coin front is computed for gamma = 1 only"
+        return None
+
+    def _pareto_front(
+        self, gamma: float, start: Position, horizon: int | None, max_states: int
+    ) -> np.ndarray:
         if self.task == "multi_coin":
             best = float(len(self.coin_cells))
         else:
