@@ -136,6 +136,9 @@ def test_killed_run_resumes_without_redoing_finished_seeds(tmp_path):
     json.loads((out / "summary.json").read_text())
 
 
+THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -150,18 +153,35 @@ def test_killed_run_resumes_without_redoing_finished_seeds(tmp_path):
         (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--out", "FILE"], "is a file"),
         (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--config", "{bad", "--out", "X"], "JSON"),
         (["bench", "--agent", "nomodule:Agent", "--env", "MOMaze4-v0", "--out", "X"], "cannot import"),
+        (
+            ["bench", "--agent", "moxcs", "--env", "MOMaze4-v0", "--config", '{"nn": 5}', "--out", "X"],
+            "MOXCSConfig has no field(s) 'nn'",
+        ),
+        (
+            ["bench", "--agent", "pql", "--env", "MOMaze4-v0", "--config", '{"gama": 0.9}', "--out", "X"],
+            "has no field(s) 'gama'",
+        ),
+        (
+            ["bench", "--agent", "third_party_agent:SlowLearner", "--env", "MOMaze4-v0", *THIRD_PARTY_TYPO],
+            "SlowLearner() takes no argument(s) 'n'",
+        ),
+        (
+            ["bench", "--agent", "random", "--env", "MOMaze4-v0", "--out", "FILE/sub"],
+            "cannot create the folder",
+        ),
         (["reproduce", "no-such-experiment"], "unknown experiment"),
         (["render", "--env", "NoSuchEnv-v0", "--out", "x.gif"], "unknown env"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, args, message):
     (tmp_path / "FILE").write_text("not a folder")
-    args = [str(tmp_path / a) if a in ("X", "FILE") else a for a in args]
+    args = [str(tmp_path / a) if a in ("X", "FILE", "FILE/sub") else a for a in args]
     with pytest.raises(SystemExit) if "--problems" in args else _no_exit():
         code = main(args)
         assert code == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) <= 2 and "Traceback" not in err
+    assert not (tmp_path / "X").exists()  # nothing written: a corrected rerun into X is not refused
 
 
 class _no_exit:

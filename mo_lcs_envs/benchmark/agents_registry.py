@@ -196,6 +196,12 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
     parameters = inspect.signature(cls).parameters
     takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
     kwargs = {name: value for name, value in offered.items() if name in parameters or takes_any}
+    unknown = sorted(set(config) - set(parameters)) if not takes_any else []
+    if unknown:
+        raise ValueError(
+            f"{cls.__name__}() takes no argument(s) {', '.join(map(repr, unknown))}; it takes: "
+            f"{', '.join(p for p in parameters if p not in offered) or 'no config'}"
+        )
     return cls(**kwargs, **config)
 
 
@@ -205,6 +211,13 @@ def baseline_config(config_cls: Any, config: dict[str, Any]) -> Any:
 
     values = dict(config)
     preset = values.pop("preset", None)
+    fields = {f.name for f in dataclasses.fields(config_cls)}
+    unknown = sorted(set(values) - fields)
+    if unknown:  # a typo must not surface as a TypeError from deep inside a worker
+        raise ValueError(
+            f"{config_cls.__name__} has no field(s) {', '.join(map(repr, unknown))}; its fields: "
+            f"{', '.join(sorted(fields))} (and 'preset')"
+        )
     if preset is None:
         return config_cls(**values)
     factory: Any = getattr(config_cls, preset, None)

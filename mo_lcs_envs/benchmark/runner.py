@@ -78,7 +78,10 @@ def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"--out {out}: cannot create the folder ({error.strerror or error})") from None
     stored_path = out / "experiment.json"
     stored = read_json(stored_path)
     if stored is not None:
@@ -335,7 +338,10 @@ def run(
     if experiment.weights is not None:
         check_weights(experiment.weights, getattr(probe.unwrapped, "reward_dim", 1))
     probe.close()
-    experiment.make_env().close()
+    learning_env, config = make_learning_env(experiment)
+    # build the agent once, so a bad agent_config fails here, before experiment.json is written
+    agents_registry.make_agent(experiment.agent, learning_env, experiment.seeds[0], config)
+    learning_env.close()
     out_dir = prepare_out_dir(experiment, out)
     results: dict[int, dict[str, Any]] = {}
     for seed in experiment.seeds:
