@@ -116,3 +116,22 @@ def test_xcs_learns_the_optimal_scalar_policy(env_id):
         needed.append(solved)
     print(f"{env_id}: problems needed per seed {needed}")
     assert sum(n is not None for n in needed) >= 8, needed
+
+
+def test_the_worked_example_in_the_docs_is_what_seed_0_prints():
+    """docs/agents/xcs.md shows ``explain`` on Maze4's cell (1, 5) after 500 problems with seed 0: every
+    line it shows (the rules it keeps, the prediction array) must be in what the agent prints now."""
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "agents" / "xcs.md").read_text()
+    block = doc.split(">>> print(agent.explain(env.unwrapped.observation_of((1, 5))))\n", 1)[1].split(
+        "```", 1
+    )[0]
+    shown = [line for line in block.splitlines() if line.strip() and line.strip() != "..."]
+    env = LinearReward(gym.make("MOMaze4-v0"), weight=np.array([0.5, 0.5]))
+    agent = XCS(env.observation_space, env.action_space, config=XCSConfig(), seed=0)
+    agent.learn(env, n_problems=500)
+    printed = str(agent.explain(env.unwrapped.observation_of((1, 5)))).splitlines()
+    assert len(shown) > 10
+    missing = [line for line in shown if line not in printed]
+    assert not missing, f"docs/agents/xcs.md's worked example is stale; now printed:\n{chr(10).join(printed)}"
