@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from agents._checks import check_vector, check_weights
 from agents.config import MOXCSConfig
 from agents.lcs.agent import VectorLCSAgent
 
@@ -93,10 +94,7 @@ class MOXCS(VectorLCSAgent):
     def _check_weights(self, weights: Any) -> np.ndarray:
         if weights is None:
             return np.full(self.reward_dim, 1.0 / self.reward_dim)
-        w = np.asarray(weights, dtype=np.float64).reshape(-1)
-        if w.size != self.reward_dim:
-            raise ValueError(f"weights must have {self.reward_dim} entries, got {weights!r}")
-        return w
+        return check_weights(weights, self.reward_dim)
 
     def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         """``(actions, vectors)``: every advocated (weight, action) pair's predicted return vector."""
@@ -147,9 +145,7 @@ class MOXCS(VectorLCSAgent):
         To follow the policy of a front point ``J`` from the start, call ``track(obs, J)``, step, and
         continue with ``target = (target - reward) / gamma``.
         """
-        goal = np.asarray(target, dtype=np.float64).reshape(-1)
-        if goal.size != self.reward_dim:
-            raise ValueError(f"target must have {self.reward_dim} entries, got {target!r}")
+        goal = check_vector(target, self.reward_dim, "target")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
             return 0

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from agents._checks import check_vector, check_weights
 from agents.config import SELECTIONS
 from agents.lcs.agent import History, VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
@@ -175,10 +176,9 @@ class ParetoXCS(VectorLCSAgent):
         return self.core.prediction_sets(idx) if idx.size else {}
 
     def _check(self, vector: Any, name: str) -> np.ndarray:
-        v = np.asarray(vector, dtype=np.float64).reshape(-1)
-        if v.size != self.reward_dim:
-            raise ValueError(f"{name} must have {self.reward_dim} entries, got {vector!r}")
-        return v
+        if name in ("weights", "w"):
+            return check_weights(vector, self.reward_dim, name)
+        return check_vector(vector, self.reward_dim, name)
 
     def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         sets = self.prediction_sets(obs)

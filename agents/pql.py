@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
+from agents._checks import check_problems, check_vector, check_weights
 from agents._tabular import History, hypervolume_2d, jit, nd_filter
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
@@ -319,7 +320,8 @@ class ParetoQLearning:
         history = History()
         seed: int | None = int(self.rng.integers(2**31 - 1))
         rng = self.rng
-        for problem in range(int(n_problems)):
+        n_problems = check_problems(n_problems)
+        for problem in range(n_problems):
             obs, _ = env.reset(seed=seed)
             seed = None
             s = self._state(obs)
@@ -431,10 +433,7 @@ class ParetoQLearning:
     def _weights(self, weights: Any) -> np.ndarray:
         if weights is None:
             return np.full(self.reward_dim, 1.0 / self.reward_dim)
-        w = np.asarray(weights, dtype=np.float64).reshape(-1)
-        if w.shape[0] != self.reward_dim:
-            raise ValueError(f"weights must have {self.reward_dim} entries, got {weights!r}")
-        return w
+        return check_weights(weights, self.reward_dim)
 
     def track(self, obs: Any, target: Any, *, return_next: bool = False) -> Any:
         """The action that follows the policy whose return from ``obs`` is ``target`` (paper §4.3.2).
@@ -445,9 +444,7 @@ class ParetoQLearning:
         ``(action, v)``. (``target = (target - reward) / gamma`` works too on deterministic envs.)
         An observation never seen gives the first action and the target unchanged.
         """
-        goal = np.asarray(target, dtype=np.float64).reshape(-1)
-        if goal.shape[0] != self.reward_dim:
-            raise ValueError(f"target must have {self.reward_dim} entries, got {target!r}")
+        goal = check_vector(target, self.reward_dim, "target")
         best, action, follow = np.inf, 0, goal
         s = self._known(obs)
         if s >= 0:

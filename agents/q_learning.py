@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
+from agents._checks import check_problems
 from agents._tabular import History, jit
 
 __all__ = ["QLearning", "QLearningConfig"]
@@ -172,7 +173,8 @@ class QLearning:
         history = History()
         seed: int | None = int(self.rng.integers(2**31 - 1))
         rng = self.rng
-        for problem in range(int(n_problems)):
+        n_problems = check_problems(n_problems)
+        for problem in range(n_problems):
             obs, _ = env.reset(seed=seed)
             seed = None
             s = self._state(obs)

@@ -189,3 +189,51 @@ def test_every_config_field_has_a_docstring_with_a_symbol(cls):
     for m in presets:
         assert "§" in getattr(cls, m).__doc__, m
         assert isinstance(getattr(cls, m)(), cls)
+
+
+def _vector_agents():
+    from agents import ParetoQLearning, ParetoXCS
+
+    env = gym.make("MOMaze4-v0")
+    moxcs, _ = moxcs_agent()
+    pql = ParetoQLearning(env.observation_space, env.action_space, reward_dim=2, seed=0)
+    pxcs = ParetoXCS(env.observation_space, env.action_space, reward_dim=2, seed=0)
+    for agent in (pql, pxcs):
+        agent.learn(env, 2)
+    return env, (moxcs, pql, pxcs)
+
+
+@pytest.mark.parametrize(
+    ("weights", "message"),
+    [
+        ([np.nan, 1.0], "finite"),
+        ([0.0, 0.0], "non-negative and not all zero"),
+        ([-0.5, 1.5], "non-negative"),
+        ([[0.5, 0.5]], r"2 entries \(shape \(2,\)\)"),
+        ([1.0, 0.0, 0.0], "2 entries"),
+        ("ab", "2 numbers"),
+    ],
+)
+def test_a_bad_preference_is_refused_by_every_vector_agent(weights, message):
+    env, agents = _vector_agents()
+    obs, _ = env.reset(seed=0)
+    for agent in agents:
+        with pytest.raises(ValueError, match=message):
+            agent.act(obs, weights)
+        assert agent.act(obs, [0.3, 0.7]) in range(env.action_space.n)  # a good one still works
+    with pytest.raises(ValueError, match="target must be finite"):
+        agents[0].track(obs, [np.inf, 0.0])
+
+
+@pytest.mark.parametrize("n_problems", [-1, 2.5, "3"])
+def test_a_bad_budget_is_refused_by_every_learner(n_problems):
+    from agents import QLearning
+
+    env, agents = _vector_agents()
+    scalar_env = LinearReward(gym.make("MOMaze4-v0"), weight=np.array([0.5, 0.5]))
+    q = QLearning(scalar_env.observation_space, scalar_env.action_space, seed=0)
+    xcs, _ = xcs_agent(0)
+    for agent, learn_env in [*((a, env) for a in agents), (q, scalar_env), (xcs, scalar_env)]:
+        with pytest.raises(ValueError, match="n_problems"):
+            agent.learn(learn_env, n_problems)
+    assert len(q.learn(scalar_env, 0).steps) == 0  # zero is a valid, empty budget

@@ -15,6 +15,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
+from agents._checks import check_problems
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
 from agents.lcs.conditions import representation_for
 from agents.lcs.core import ClassifierSystem
@@ -131,7 +132,8 @@ class LCSAgent:
         history = History()
         seed: int | None = int(self.rng.integers(2**31 - 1))
         n_weights = self.core.n_weights
-        for problem in range(int(n_problems)):
+        n_problems = check_problems(n_problems)
+        for problem in range(n_problems):
             weight = int(self.rng.integers(n_weights))
             steps, ret = self.core.run_problem(env, explore=True, weight=weight, seed=seed)
             seed = None

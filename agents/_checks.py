@@ -1,0 +1,43 @@
+"""Argument checks the baselines share: a bad preference, target or budget is a ``ValueError`` that names
+it, never an action chosen from NaNs or a silently empty run."""
+
+from __future__ import annotations
+
+import operator
+from typing import Any
+
+import numpy as np
+
+
+def check_vector(vector: Any, dim: int, name: str) -> np.ndarray:
+    """``vector`` as a float64 array of shape ``(dim,)`` with finite entries."""
+    try:
+        v = np.asarray(vector, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {dim} numbers, got {vector!r}") from None
+    if v.shape != (dim,):
+        raise ValueError(
+            f"{name} must have {dim} entries (shape ({dim},)), got {vector!r} of shape {v.shape}"
+        )
+    if not np.isfinite(v).all():
+        raise ValueError(f"{name} must be finite, got {vector!r}")
+    return v
+
+
+def check_weights(weights: Any, dim: int, name: str = "weights") -> np.ndarray:
+    """A linear preference: ``dim`` finite, non-negative numbers, not all zero (any scale)."""
+    w = check_vector(weights, dim, name)
+    if (w < 0).any() or not w.any():
+        raise ValueError(f"{name} must be non-negative and not all zero, got {weights!r}")
+    return w
+
+
+def check_problems(n_problems: Any) -> int:
+    """A learning budget: a non-negative int (0 learns nothing, on purpose)."""
+    try:
+        n = operator.index(n_problems)
+    except TypeError:
+        raise ValueError(f"n_problems must be an int, got {n_problems!r}") from None
+    if n < 0:
+        raise ValueError(f"n_problems must be >= 0, got {n}")
+    return n
