@@ -171,6 +171,7 @@ THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
         ),
         (["reproduce", "no-such-experiment"], "unknown experiment"),
         (["render", "--env", "NoSuchEnv-v0", "--out", "x.gif"], "unknown env"),
+        (["render", "--env", "MOMaze4-v0", "--out", "x.png"], "must end in .gif or .mp4"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, args, message):
@@ -263,6 +264,9 @@ def test_mp4_written_when_an_encoder_is_installed(tmp_path):
     reader = imageio.get_reader(video)
     assert reader.get_meta_data()["fps"] == 4
     assert reader.get_data(0).shape == (8 * 48, 8 * 48, 3)
+    # `mo-lcs render` picks the format from the suffix: an .mp4 is an MP4, not GIF bytes
+    assert main(["render", "--env", "MOMaze4-v0", "--out", str(tmp_path / "r.mp4")]) == 0
+    assert imageio.get_reader(tmp_path / "r.mp4").get_meta_data()["fps"] == 4
 
 
 def test_render_a_saved_baseline_agent(tmp_path, capsys):

@@ -78,7 +78,7 @@ def _parser() -> argparse.ArgumentParser:
     render.add_argument("--agent-file", default=None, help="an agent saved with agent.save(path)")
     render.add_argument("--weights", type=_weights, default=None, help="one or more weights")
     render.add_argument("--seed", type=int, default=0)
-    render.add_argument("--out", required=True, help="the GIF to write")
+    render.add_argument("--out", required=True, help="the GIF or MP4 to write (by its suffix)")
 
     sub.add_parser("experiments", help="the thesis' experiments, with their citations")
 
@@ -135,8 +135,9 @@ def _run(experiment, out, backend, workers, progress) -> None:
     print(f"\nresults, plots and video in {out}:")
     for path in [*summary.get("plots", []), str(Path(out) / "summary.json")]:
         print(f"  {path}")
-    if (Path(out) / "rollout.gif").exists():
-        print(f"  {Path(out) / 'rollout.gif'}")
+    for video in ("rollout.gif", "rollout.mp4"):
+        if (Path(out) / video).exists():
+            print(f"  {Path(out) / video}")
 
 
 def cmd_bench(args) -> None:
@@ -164,8 +165,11 @@ def cmd_render(args) -> None:
     import mo_lcs_envs  # noqa: F401
     from mo_lcs_envs.benchmark import agents_registry
     from mo_lcs_envs.evaluation.protocol import check_weights
-    from mo_lcs_envs.rendering import save_gif
+    from mo_lcs_envs.rendering import save_gif, save_mp4
 
+    suffix = Path(args.out).suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise UsageError(f"--out {args.out} must end in .gif or .mp4 (the format is taken from the suffix)")
     if args.env not in gym.registry:
         raise UsageError(f"unknown env id {args.env!r}; `mo-lcs list` shows the registered ids")
     env = gym.make(args.env, render_mode="rgb_array")
@@ -192,7 +196,11 @@ def cmd_render(args) -> None:
             frames.append(env.render())
             if terminated or truncated:
                 break
-    path = save_gif(frames, args.out, fps=env.metadata.get("render_fps", 4))
+    fps = env.metadata.get("render_fps", 4)
+    try:
+        path = (save_mp4 if suffix == ".mp4" else save_gif)(frames, args.out, fps=fps)
+    except ImportError as error:  # no MP4 encoder installed: say which extra brings one
+        raise UsageError(str(error)) from None
     print(f"wrote {path} ({len(frames)} frames, {len(weights)} weight(s))")
 
 
