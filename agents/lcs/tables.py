@@ -10,6 +10,8 @@ import numpy as np
 
 
 def _fmt(value: Any) -> str:
+    if isinstance(value, np.ndarray) and value.ndim > 1:  # a set of vectors (ParetoXCS' PA(s, a))
+        return ", ".join(_fmt(row) for row in value)
     if isinstance(value, np.ndarray):
         return (
             "(" + ", ".join(_fmt(v) for v in value.tolist()) + ")" if value.size > 1 else _fmt(value.item())
@@ -82,7 +84,8 @@ class Explanation:
 
     ``prediction_array[w][a]`` is the fitness-weighted prediction (a vector for MOXCS) of action ``a``
     for weight ``w`` (one weight for XCS); ``scores[w][a]`` the scalarised value the greedy choice
-    maximises; ``action`` the chosen action (for the weights asked for, or the internal weight ``w``).
+    maximises; ``action`` the chosen action (for the weights asked for, or the internal weight ``w``);
+    ``array_label`` what a ``prediction_array`` entry is (ParetoXCS: the best vector of the set PA(s, a)).
     """
 
     observation: str
@@ -93,6 +96,7 @@ class Explanation:
     scores: np.ndarray
     action: int
     note: str = ""
+    array_label: str = "fitness-weighted prediction per action"
 
     def __str__(self) -> str:
         lines = [
@@ -111,7 +115,7 @@ class Explanation:
                 row.append("-" if np.isnan(v).all() else _fmt(v))
             row.append(self.action_names[best])
             cells.append(row)
-        lines.append("prediction array (fitness-weighted prediction per action):")
+        lines.append(f"prediction array ({self.array_label}):")
         lines.append(render(header, cells))
         lines.append("")
         lines.append(f"action: {self.action_names[self.action]}" + (f" ({self.note})" if self.note else ""))
