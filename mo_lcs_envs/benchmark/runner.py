@@ -438,7 +438,8 @@ def format_table(summary: Mapping[str, Any], thesis: Mapping[str, str] | None = 
         lines.append(f"{'op per weight':<18} " + " ".join(f"{v:.2f}" for v in per))
     if "steps_per_weight" in final:  # the greedy episode from the start: CoinRun's decisions to the coin
         per = final["steps_per_weight"]["mean"]
-        lines.append(f"{'steps per weight':<18} " + " ".join(_fmt(v) for v in per))
+        steps = " ".join(_fmt(v) for v in per)
+        lines.append(f"{'steps per weight':<18} {steps:<34} {thesis.get('steps', '')}".rstrip())
     lines.append(
         f"time: learning {summary['learn_seconds']:.1f} s, evaluation {summary['eval_seconds']:.1f} s "
         f"({100 * summary['eval_share']:.0f} % evaluation)"

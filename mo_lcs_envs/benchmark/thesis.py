@@ -11,7 +11,6 @@ from __future__ import annotations
 from mo_lcs_envs.benchmark.experiment import Experiment
 
 THIRTY_SEEDS = tuple(range(30))  # thesis: every curve averages 30 independent runs
-MAZE_WEIGHT = ((0.1, 0.9),)  # the thesis' reporting weight
 
 
 def _thesis(**fields) -> Experiment:
@@ -43,7 +42,8 @@ def _moxcs_maze(maze: str, table: str, op_problems: str, thv_problems: str) -> E
         name=f"ch4-maze{maze}-moxcs",
         cite=f"thesis §4.4, {table} (MOXCS, R1 = 30)",
         thesis={
-            "op": f"100 % after {op_problems} problems",
+            # the thesis reports one weight, (0.1, 0.9): the second entry of `op per weight`
+            "op": f"100 % after {op_problems} problems, weight (0.1, 0.9) only (docs/agents/moxcs.md)",
             "thv_ratio": f"optimal after {thv_problems} problems",
         },
     )
