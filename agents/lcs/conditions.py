@@ -60,7 +60,10 @@ class Ternary:
         """The observation as a flat int64 array of bits (raises ``ValueError`` on a non-binary one)."""
         bits = np.asarray(obs).reshape(-1).astype(np.int64)
         if bits.size != self.n_bits or np.any((bits != 0) & (bits != 1)):
-            raise ValueError(f"expected {self.n_bits} bits (0 or 1), got {obs!r}")
+            raise ValueError(
+                f"the agent's observation space is {self.n_bits} bits (0 or 1), got {obs!r} ({bits.size} values): "
+                "was the agent made (or saved) for another env or observation wrapper?"
+            )
         return bits
 
     def pack(self, bits: np.ndarray) -> np.ndarray:
@@ -150,7 +153,10 @@ class Interval:
     def raw(self, obs: Any) -> np.ndarray:
         x = np.asarray(obs).reshape(-1)
         if x.size != self.n_attributes or not np.all(x == np.round(x)):
-            raise ValueError(f"expected {self.n_attributes} integers, got {obs!r}")
+            raise ValueError(
+                f"the agent's observation space is {self.n_attributes} integers, got {obs!r} ({x.size} values): "
+                "was the agent made (or saved) for another env or observation wrapper?"
+            )
         return x.astype(np.int64)
 
     def encode(self, raw: np.ndarray) -> np.ndarray:

@@ -145,6 +145,7 @@ def make_learning_env(experiment: Experiment) -> tuple[gym.Env, dict[str, Any]]:
         if weights is None:
             raise ValueError(
                 f"agent {experiment.agent!r} learns a scalar reward: give agent_config['scalarize_weights'] "
+                "(on the command line: --config '{\"scalarize_weights\": [0.5, 0.5]}') "
                 f"for the {env.unwrapped.reward_dim} objectives of {experiment.env_id}"
             )
         env = LinearReward(env, weight=np.asarray(weights, dtype=np.float32))
