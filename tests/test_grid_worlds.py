@@ -273,6 +273,22 @@ def test_bad_reset_start_and_step_before_reset():
         gym.make("MOMaze4-v0").unwrapped.step(0)
 
 
+@pytest.mark.parametrize("env_id", GRID_IDS)
+def test_stepping_after_the_end_needs_a_reset_and_never_pays_twice(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    _, info = env.reset(seed=0)
+    base = env.unwrapped
+    path = next(iter(bfs_paths(base.layout, base.action_names, info["cell"]).values()))
+    for action in path:
+        _, _, terminated, truncated, _ = env.step(action)
+    assert terminated and not truncated
+    assert env.render().shape[2] == 3  # the last frame is still drawn
+    with pytest.raises(gym.error.ResetNeeded, match="terminated"):
+        env.step(0)
+    env.reset(seed=0)
+    env.step(path[0])  # a reset starts a fresh episode
+
+
 # ---------------------------------------------------------------- property-based invariants
 @settings(max_examples=60, deadline=None)
 @given(

@@ -140,6 +140,7 @@ class GridWorld(gym.Env):
 
         self._build_tables()
         self._state: int | None = None
+        self._terminated = False  # the episode ended on a final cell: stepping on would pay it again
         self._renderer: Any = None
         self._distance_cache: dict[Position, dict[Position, int]] | None = None
 
@@ -251,12 +252,15 @@ class GridWorld(gym.Env):
         else:
             cell = self._start_cell
         self._state = self._state_of[cell]
+        self._terminated = False
         if self.render_mode == "human":
             self.render()
         obs = self._obs[self._state]
         return (obs if isinstance(obs, int) else obs.copy()), dict(self._info[self._state])
 
     def step(self, action):
+        if self._terminated:
+            raise ResetNeeded("the episode has terminated: call reset() before step()")
         if action.__class__ is not int or not 0 <= action < self._n_actions:
             action = self._checked_action(action)
         try:
@@ -264,6 +268,7 @@ class GridWorld(gym.Env):
         except TypeError:
             raise ResetNeeded("call reset() before step()") from None
         self._state = state
+        self._terminated = terminated
         if self.render_mode == "human":
             self.render()
         return (obs if self._obs_is_int else obs.copy()), reward.copy(), terminated, False, dict(info)
