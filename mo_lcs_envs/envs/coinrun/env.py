@@ -395,9 +395,10 @@ class CoinRunBase(gym.Env):
         ``stop(found)``, called after each depth, ends the search early when it returns true. The env's
         episode is left untouched.
 
-        Raises ``SearchBudgetExceeded`` (a ``RuntimeError``) when more than ``max_states`` distinct states are visited before the
-        search ends (exhausted, ``stop`` or ``horizon``): its answer would be incomplete, and the exact
-        float32 states of a level whose goal is far (or unreachable) can number in the tens of millions.
+        Raises ``SearchBudgetExceeded`` (a ``RuntimeError``) when more than ``max_states`` distinct states
+        are visited before the search ends (exhausted, ``stop`` or ``horizon``): its answer would be
+        incomplete, and the exact float32 states of a level whose goal is far (or unreachable) can number
+        in the tens of millions.
         """
         if not (isinstance(max_states, int | np.integer) and max_states >= 1):
             raise ValueError(f"max_states must be a positive int, got {max_states!r}")
