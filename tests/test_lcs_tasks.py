@@ -45,7 +45,10 @@ def test_xcs_solves_coinrun_in_seven_decisions():
 
 
 @pytest.mark.slow
-@not_met("57.3 % on Env1, 69.1 % on Env5: the far coin needs the same aliased route (docs/agents/moxcs.md)")
+@not_met(
+    "57.3 % on Env1, 69.1 % on Env5 (best variant, gamma 0.95: 68.8 / 98.8 %): Env1's far coin needs the same "
+    "aliased route (docs/agents/moxcs.md)"
+)
 def test_moxcs_reaches_both_step_vs_reward_coins():
     """Issue 5: after 500 problems, >= 98 % of greedy test episodes reach the near coin for time-heavy
     weights and the far coin for treasure-heavy ones, on Env1 and Env5 (thesis preset, 10 seeds)."""
