@@ -32,6 +32,12 @@ def check_weights(weights: Any, dim: int, name: str = "weights") -> np.ndarray:
     return w
 
 
+def preference(weights: Any, dim: int) -> np.ndarray:
+    """``check_weights(weights, dim)``, or equal weights when ``weights`` is None (what ``act(obs)``
+    serves without a preference)."""
+    return np.full(dim, 1.0 / dim) if weights is None else check_weights(weights, dim)
+
+
 def check_problems(n_problems: Any) -> int:
     """A learning budget: a non-negative int (0 learns nothing, on purpose)."""
     try:

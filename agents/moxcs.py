@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from agents._checks import check_vector, check_weights
+from agents._checks import check_vector, preference
 from agents.config import MOXCSConfig
 from agents.lcs.agent import VectorLCSAgent
 
@@ -92,9 +92,7 @@ class MOXCS(VectorLCSAgent):
 
     # ------------------------------------------------------------------------------ acting
     def _check_weights(self, weights: Any) -> np.ndarray:
-        if weights is None:
-            return np.full(self.reward_dim, 1.0 / self.reward_dim)
-        return check_weights(weights, self.reward_dim)
+        return preference(weights, self.reward_dim)
 
     def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         """``(actions, vectors)``: every advocated (weight, action) pair's predicted return vector."""

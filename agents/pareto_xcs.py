@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from agents._checks import check_vector, check_weights
+from agents._checks import check_vector, check_weights, preference
 from agents.config import SELECTIONS
 from agents.lcs.agent import History, VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
@@ -175,11 +175,6 @@ class ParetoXCS(VectorLCSAgent):
         idx = self.core.match(x)
         return self.core.prediction_sets(idx) if idx.size else {}
 
-    def _check(self, vector: Any, name: str) -> np.ndarray:
-        if name in ("weights", "w"):
-            return check_weights(vector, self.reward_dim, name)
-        return check_vector(vector, self.reward_dim, name)
-
     def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         sets = self.prediction_sets(obs)
         if not sets:
@@ -193,7 +188,7 @@ class ParetoXCS(VectorLCSAgent):
         if weights is None:
             sets = self.prediction_sets(obs)
             return self.core.greedy(sets, random_ties=False) if sets else 0
-        w = self._check(weights, "weights")
+        w = check_weights(weights, self.reward_dim)
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
             return 0
@@ -210,7 +205,7 @@ class ParetoXCS(VectorLCSAgent):
         To follow the policy of a front point ``J`` from ``obs``: ``track(obs, J)``, step, and go on with
         ``target = (target - reward) / gamma``: the next state's set holds that vector exactly when the
         predictions are exact (eq 3.1)."""
-        goal = self._check(target, "target")
+        goal = check_vector(target, self.reward_dim, "target")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
             return 0
@@ -274,7 +269,7 @@ class ParetoXCS(VectorLCSAgent):
         _raw, x = self.core.encode(obs)
         idx = self.core.match(x)
         sets = self.core.prediction_sets(idx) if idx.size else {}
-        w = np.full(self.reward_dim, 1.0 / self.reward_dim) if weights is None else self._check(weights, "w")
+        w = preference(weights, self.reward_dim)
         n_a = int(self.action_space.n)
         pa = np.full((1, n_a, self.reward_dim), np.nan)
         scores = np.full((1, n_a), np.nan)

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
-from agents._checks import check_problems, check_vector, check_weights
+from agents._checks import check_problems, check_vector, preference
 from agents._tabular import History, hypervolume_2d, jit, nd_filter
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
@@ -431,9 +431,7 @@ class ParetoQLearning:
         return self.action_start + max(int(b), 0)
 
     def _weights(self, weights: Any) -> np.ndarray:
-        if weights is None:
-            return np.full(self.reward_dim, 1.0 / self.reward_dim)
-        return check_weights(weights, self.reward_dim)
+        return preference(weights, self.reward_dim)
 
     def track(self, obs: Any, target: Any, *, return_next: bool = False) -> Any:
         """The action that follows the policy whose return from ``obs`` is ``target`` (paper §4.3.2).
