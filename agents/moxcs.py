@@ -91,9 +91,6 @@ class MOXCS(VectorLCSAgent):
         return {"normalise": self.config.normalise, "normalise_errors": True}
 
     # ------------------------------------------------------------------------------ acting
-    def _check_weights(self, weights: Any) -> np.ndarray:
-        return preference(weights, self.reward_dim)
-
     def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         """``(actions, vectors)``: every advocated (weight, action) pair's predicted return vector."""
         pa = self.prediction_array(obs)
@@ -114,7 +111,7 @@ class MOXCS(VectorLCSAgent):
         learns. (A linear preference is unchanged by it; a Tchebycheff one is not.) Without them the
         episode is taken to start here.
         """
-        w = self._check_weights(weights)
+        w = preference(weights, self.reward_dim)
         past = np.zeros(self.reward_dim)
         if accrued is not None:
             past = np.asarray(accrued, dtype=np.float64).reshape(-1)
@@ -150,7 +147,7 @@ class MOXCS(VectorLCSAgent):
         return int(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
 
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
-        w = self._check_weights(weights)
+        w = preference(weights, self.reward_dim)
         return self.act(obs, w), f"best predicted return for weights {np.round(w, 4).tolist()}"
 
 

@@ -423,15 +423,12 @@ class ParetoQLearning:
         """The greedy action for the linear preference ``weights`` (default: equal weights): the action
         whose Q-set holds the vector with the largest ``weights . Q``. An observation never seen, or one
         where nothing was tried, gives the first action."""
-        w = self._weights(weights)
+        w = preference(weights, self.reward_dim)
         s = self._known(obs)
         if s < 0:
             return self.action_start
         b = _greedy_linear(self.counts, self.rmean, self.nd, self.nd_len, s, self.config.gamma, w)
         return self.action_start + max(int(b), 0)
-
-    def _weights(self, weights: Any) -> np.ndarray:
-        return preference(weights, self.reward_dim)
 
     def track(self, obs: Any, target: Any, *, return_next: bool = False) -> Any:
         """The action that follows the policy whose return from ``obs`` is ``target`` (paper §4.3.2).

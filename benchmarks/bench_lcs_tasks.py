@@ -61,7 +61,6 @@ COINRUN_XCS_MAX_DECISIONS = 7
 COINRUN_XCS_TARGET = 0.95
 COINRUN_MOXCS_PROBLEMS = 500
 COINRUN_MOXCS_TARGET = 0.98
-COINRUN_GAMMA = 0.9
 EVAL_WEIGHTS = np.stack([np.linspace(0, 1, 11), 1 - np.linspace(0, 1, 11)], axis=1)  # (w_coin, w_time)
 NEAR_COIN, FAR_COIN = 30.0, 60.0
 MC_PROBLEMS = 200
@@ -119,7 +118,7 @@ def coin_for_weight(front: np.ndarray, w: np.ndarray) -> float | None:
     return FAR_COIN if best[0] == front[:, 0].max() else NEAR_COIN
 
 
-def score_coins(test_env: gym.Env, agent: Any, gamma: float = COINRUN_GAMMA) -> tuple[int, int, list[tuple]]:
+def score_coins(test_env: gym.Env, agent: Any, gamma: float) -> tuple[int, int, list[tuple]]:
     """One greedy episode per evaluation weight: ``(reached their coin, weights counted, per-weight rows
     (w_coin, wanted coin, coin reached, decisions))``; the wanted coin is the one of
     ``pareto_front(gamma)`` (the learning gamma) best for the weight; exact ties are not counted."""
