@@ -472,3 +472,24 @@ def test_procgen_trace_regression():
 
 
 PG_TRACE_SHA256 = "cf8e9ccf6d5241ad136a9861a9a3030c911c67b2843a2771c048e9e662cd6dc1"
+
+
+
+@pytest.mark.parametrize("env_id", ["MOCoinRunMultiCoin-Env1-v0", "MOCoinRunMultiCoin-Env5-v0"])
+def test_observation_reads_the_coins_left_whatever_earlier_episodes_collected(env_id):
+    # Two episodes can collect the same number of coins but different ones; a cache keyed by the
+    # count once returned an earlier episode's view of a cell.
+    env = gym.make(env_id, obs_mode="chars")
+    game = env.unwrapped
+    rng = np.random.default_rng(0)
+    free = [(r, c) for r, line in enumerate(game.observed_layout) for c, ch in enumerate(line) if ch == "."]
+    checked = 0
+    for _ in range(80):
+        obs, _ = env.reset(options={"start": free[rng.integers(len(free))]})
+        for _ in range(10):
+            assert list(obs) == [game.symbol_codes[ch] for ch in game.neighbors()]
+            checked += 1
+            obs, _, terminated, truncated, _ = env.step(int(rng.integers(game.action_space.n)))
+            if terminated or truncated:
+                break
+    assert checked > 200

@@ -180,6 +180,9 @@ class CoinRunBase(gym.Env):
         self._engine_steps = 0
         self._decisions = 0
         self._coins_collected = 0
+        # which coins are left, as the engine's snapshot: part of the observation cache's key, because
+        # two episodes can collect the same number of coins but different ones (Multi-Coin)
+        self._coins_left = self.engine.coin_state()
         self._needs_reset = True
         self._renderer: Any = None
 
@@ -239,6 +242,7 @@ class CoinRunBase(gym.Env):
             start = self._checked_free_cell(options["start"], 'options["start"]')
         self.engine.reset(*start)
         self._engine_steps = self._decisions = self._coins_collected = 0
+        self._coins_left = self.engine.coin_state()
         self._needs_reset = False
         if self.render_mode == "human":
             self.render()
@@ -264,7 +268,9 @@ class CoinRunBase(gym.Env):
                 truncated = True  # the engine-step limit is the env's own (SPEC §3)
                 break
         self._decisions += 1
-        self._coins_collected += len(collected)
+        if collected:
+            self._coins_collected += len(collected)
+            self._coins_left = engine.coin_state()
         terminated = engine.done
         self._needs_reset = terminated or truncated
         reward = self._decision_reward(action, collected)
@@ -341,7 +347,7 @@ class CoinRunBase(gym.Env):
             return np.array([e.x, e.y, e.vx, e.vy], dtype=np.float32)
         if mode == "rgb":
             return self._get_renderer().agent_view(self.engine)
-        key = (*self.engine.cell(), self._coins_collected)
+        key = (*self.engine.cell(), self._coins_left)
         obs = self._obs_cache.get(key)
         if obs is None:
             codes = [SYMBOL_CODES[ch] for ch in self.neighbors()]
