@@ -316,7 +316,19 @@ def test_info_keys_and_start_option():
         (["...A", "A.1A", "AAAA"], (0, 1), "border"),
         (["A..A", "A.1A", "AAAA"], (2, 1), "free"),
         (["A..A", "A..A", "AAAA"], (0, 1), "no coin"),
-        (["A.AA1A", "A.AA.A", "AAAAAA"], (1, 1), "reachable"),
+        (["A.AA1A", "A.AA.A", "AAAAAA"], (1, 1), "walls enclose every coin"),
+        # open to the start, but 8 cells above it: higher than a jump, proved by the exhaustive search
+        (["A1A", *["A.A"] * 8, "AAA"], (8, 1), "every reachable state was searched"),
+        # walled off in a 40-wide level: the flood fill proves it without searching the dynamics
+        (
+            ["A" + "." * 38 + "A"] * 2
+            + ["A" * 30 + ".AAA" + "." * 5 + "A", "A" * 30 + ".A1A" + "." * 5 + "A"]
+            + ["A" * 30 + ".AAA" + "." * 5 + "A"]
+            + ["A" + "." * 38 + "A"] * 5
+            + ["A" * 40],
+            (9, 1),
+            "walls enclose every coin",
+        ),
     ],
 )
 def test_bad_levels_raise_value_error(level, start, match):
@@ -472,7 +484,6 @@ def test_procgen_trace_regression():
 
 
 PG_TRACE_SHA256 = "cf8e9ccf6d5241ad136a9861a9a3030c911c67b2843a2771c048e9e662cd6dc1"
-
 
 
 @pytest.mark.parametrize("env_id", ["MOCoinRunMultiCoin-Env1-v0", "MOCoinRunMultiCoin-Env5-v0"])

@@ -555,8 +555,26 @@ class CoinRunBase(gym.Env):
         return float(self.np_random.random())
 
     def _check_reachable(self) -> None:
-        """Raise if no coin is reachable: a bounded search that raises only when it has provably
-        visited every state reachable from the start (a custom level is never rejected on a hunch)."""
+        """Raise if no coin is reachable. First a flood fill over the non-wall cells: the 1 x 1 box can
+        only touch a cell through one of its four neighbours, so a coin walled off from the start is
+        unreachable for certain. Then a bounded search of the dynamics, which raises only when it has
+        provably visited every state reachable from the start: a large custom level whose coins the
+        search cannot settle within ``REACHABILITY_BUDGET`` states is accepted (never rejected on a
+        hunch)."""
+        open_cells = {self.start}
+        frontier = [self.start]
+        while frontier:
+            r, c = frontier.pop()
+            for nr, nc in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
+                inside = 0 <= nr < self.n_rows and 0 <= nc < self.n_cols
+                if inside and (nr, nc) not in open_cells and self._rows[nr][nc] not in eng.WALL_CHARS:
+                    open_cells.add((nr, nc))
+                    frontier.append((nr, nc))
+        if not open_cells & self.coin_cells.keys():
+            raise ValueError(
+                f"level has no coin reachable from start {self.start}: walls enclose every coin "
+                f"(coins at {sorted(self.coin_cells)})"
+            )
 
         def reached(found: dict[tuple, list[int]]) -> bool:
             return any("dead" not in outcome for outcome in found)
@@ -656,7 +674,10 @@ class CoinRun(CoinRunBase):
 
     env = gym.make("CoinRun-Env1-v0", sub_actions=(4, 5), obs_mode="neighbors", render_mode="rgb_array")
     ```
-    `level`: a level name or a list of strings in the 2018 codes (then `start=(row, col)` is required);
+    `level`: a level name or a list of strings in the 2018 codes (then `start=(row, col)` is required,
+    and the level is checked: a `ValueError` for a missing border, an unknown code, a start off a free
+    cell, or no coin the start can reach; a coin walled off is always caught, one out of jumping reach
+    only when the search of the level's states finishes within `REACHABILITY_BUDGET`);
     `start`; `sub_actions=(n1, n2)`; `max_engine_steps`; `physics`: `"coinrun2018"` (default) or
     `"procgen"`; `jump_noise`: `None` or `"thesis"` (eqs 5.4-5.5); `obs_mode`; `markers`;
     `render_mode`: `rgb_array`, `human`. `env.unwrapped.get_keys_to_action()` is the key map of
