@@ -264,6 +264,22 @@ def test_bad_kwargs_raise_value_error_naming_the_argument(env_id, kwargs, argume
         gym.make(env_id, **kwargs)
 
 
+@pytest.mark.parametrize(
+    ("layout", "values", "kwargs", "match"),
+    [
+        # the open cell is sealed off from the only final cell
+        (["TTTTT", "T.TFT", "TTTTT"], {(1, 3): 5.0}, {}, "no final cell is reachable from the start"),
+        # one final cell is walled off from every open cell
+        (["TTTTTT", "T.FTFT", "TTTTTT"], {(1, 2): 1.0, (1, 4): 2.0}, {}, r"final cells \[\(1, 4\)\]"),
+        # reachable from one copy only: a fixed start in the other copy cannot reach it
+        (["TTTTTTT", "T.FT.FT", "TTTTTTT"], {(1, 2): 1.0, (1, 5): 2.0}, {"start": (1, 4)}, "unreachable"),
+    ],
+)
+def test_an_unreachable_goal_raises_value_error(layout, values, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        GridWorld(layout, values, **kwargs)
+
+
 def test_bad_reset_start_and_step_before_reset():
     env = gym.make("MOMaze4-v0").unwrapped
     for bad in [(0, 0), (1, 6), (-1, 2), (8, 1), (1.5, 2), "a", (1, 2, 3)]:

@@ -70,7 +70,9 @@ class GridWorld(gym.Env):
     """Base class of every grid world: a map, final cells with treasure values, and a start rule.
 
     Subclasses call ``super().__init__`` with the layout and the value of each final cell; they write the
-    env docstring (the fixed sections of STYLE.md) and nothing else.
+    env docstring (the fixed sections of STYLE.md) and nothing else. A layout is checked when built: a
+    ``ValueError`` for unknown chars, ragged rows, no open or final cell, a start that reaches no final
+    cell, or a final cell that no start can reach.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array", "ansi"], "render_fps": 4}
@@ -139,10 +141,11 @@ class GridWorld(gym.Env):
         self._start_cell = self._checked_start(start)  # None: uniform over the open cells
 
         self._build_tables()
+        self._distance_cache: dict[Position, dict[Position, int]] | None = None
+        self._check_reachable()
         self._state: int | None = None
         self._terminated = False  # the episode ended on a final cell: stepping on would pay it again
         self._renderer: Any = None
-        self._distance_cache: dict[Position, dict[Position, int]] | None = None
 
     # ------------------------------------------------------------------ public helpers (SPEC §1)
     @property
@@ -336,6 +339,19 @@ class GridWorld(gym.Env):
         if 0 <= r < self.n_rows and 0 <= c < self.n_cols and self._layout[r][c] in Cell.PASSABLE:
             return (r, c)
         return cell  # a move into a wall or off the grid leaves the agent in place
+
+    def _check_reachable(self) -> None:
+        """SPEC §1: an unreachable goal is a ``ValueError``. Every start an episode can have must reach a
+        final cell (else its episodes could only time out), and every final cell must be reachable."""
+        starts = self._open_cells if self._start_cell is None else (self._start_cell,)
+        distances = self._distances()
+        stuck = [cell for cell in starts if not distances[cell]]
+        if stuck:
+            raise ValueError(f"no final cell is reachable from the start cells {stuck}")
+        reached = {final for cell in starts for final in distances[cell]}
+        unreachable = sorted(set(self._final_values) - reached)
+        if unreachable:
+            raise ValueError(f"the final cells {unreachable} are unreachable from every start cell")
 
     def _distances(self) -> dict[Position, dict[Position, int]]:
         """Shortest step counts from every open cell to every reachable final cell (BFS, computed once)."""
