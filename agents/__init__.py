@@ -7,7 +7,7 @@ package never imports :mod:`mo_lcs_envs`. Hot loops run compiled with numba when
 """
 
 from agents.config import MOXCSConfig, XCSConfig
-from agents.lcs.agent import History
+from agents.history import History
 from agents.moxcs import MOXCS
 from agents.pareto_xcs import ParetoXCS, ParetoXCSConfig
 from agents.pql import ParetoQLearning, ParetoQLearningConfig

@@ -40,6 +40,8 @@ def preference(weights: Any, dim: int) -> np.ndarray:
 
 def check_problems(n_problems: Any) -> int:
     """A learning budget: a non-negative int (0 learns nothing, on purpose)."""
+    if isinstance(n_problems, bool):
+        raise ValueError(f"n_problems must be an int, got {n_problems!r}")
     try:
         n = operator.index(n_problems)
     except TypeError:
@@ -47,3 +49,33 @@ def check_problems(n_problems: Any) -> int:
     if n < 0:
         raise ValueError(f"n_problems must be >= 0, got {n}")
     return n
+
+
+def check_seed(seed: Any) -> int | None:
+    """An agent's seed: ``None`` or an int (a numpy integer becomes a Python int, so ``save`` can write
+    it). A ``Generator`` is refused: the agent owns its generator, and sharing the caller's would make
+    the caller's draws part of the agent's run."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool):
+        raise TypeError(f"seed must be an int or None, got {seed!r}")
+    try:
+        value = operator.index(seed)
+    except TypeError:
+        raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}") from None
+    if value < 0:
+        raise ValueError(f"seed must be >= 0 (numpy's SeedSequence), got {value}")
+    return value
+
+
+def check_reward_dim(reward_dim: Any) -> int:
+    """The number of objectives: an int >= 1 (not a bool, a float or a string)."""
+    if isinstance(reward_dim, bool):
+        raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
+    try:
+        k = operator.index(reward_dim)
+    except TypeError:
+        raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}") from None
+    if k < 1:
+        raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
+    return k

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import secrets
+import stat
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -61,18 +62,22 @@ def space_from_spec(spec: dict[str, Any]) -> Any:
 def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
     """Write ``meta`` (as JSON) and ``arrays`` to one ``.npz`` atomically (temp file, then ``os.replace``).
 
-    Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``.
+    Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``. Saving over a symlink
+    writes the file it points to, and an existing file keeps its permissions.
     """
-    target = Path(path)
+    target = Path(os.path.realpath(path))
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
     # 0o666 minus the umask, as any file the user writes (tempfile's mkstemp would make it owner-only);
     # the same rule as mo_lcs_envs/_files.py, which this package does not import.
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez(f, meta=np.array(json.dumps({"format": FORMAT, **meta})), **arrays)  # pyright: ignore[reportArgumentType]  (numpy's stub reads **arrays as allow_pickle)
+            text = json.dumps({"format": FORMAT, **meta}, default=_json_scalar)
+            np.savez(f, meta=np.array(text), **arrays)  # pyright: ignore[reportArgumentType]  (numpy's stub reads **arrays as allow_pickle)
             f.flush()
             os.fsync(f.fileno())
+        if target.exists():
+            os.chmod(tmp, stat.S_IMODE(target.stat().st_mode))
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
@@ -80,12 +85,22 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
         raise
 
 
+def _json_scalar(value: Any) -> Any:
+    """numpy scalars in a config or seed (``np.int64(3)`` from ``np.arange``) as Python numbers."""
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot save {type(value).__name__} {value!r} in an agent file")
+
+
 def load_npz(
     path: str | os.PathLike[str], agent: str, version: int
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Read a file written by :func:`save_npz` for ``agent``; anything else is a ``ValueError``."""
     try:
-        with np.load(path, allow_pickle=False) as data:
+        data = np.load(path, allow_pickle=False)
+        if not isinstance(data, np.lib.npyio.NpzFile):
+            raise ValueError("it holds a single array, not an .npz archive")
+        with data:
             meta = json.loads(str(data["meta"][()]))
             arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}
     except FileNotFoundError:

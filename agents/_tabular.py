@@ -15,13 +15,13 @@ import math
 import os
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec  # noqa: F401  (re-exported)
+from agents.history import History
 
 ENV_VAR = "MO_LCS_NO_NUMBA"
 
@@ -78,17 +78,27 @@ class StateIndex:
         if isinstance(space, spaces.Discrete):
             self.scalar = True
             self.obs_size = 1
+            low, high = np.array([int(space.start)]), np.array([int(space.start) + int(space.n) - 1])
         elif isinstance(space, (spaces.MultiDiscrete, spaces.MultiBinary)) or (
-            isinstance(space, spaces.Box) and np.issubdtype(space.dtype, np.integer)
+            isinstance(space, spaces.Box)
+            and (np.issubdtype(space.dtype, np.integer) or np.issubdtype(space.dtype, np.bool_))
         ):
             self.scalar = False
             self.obs_size = int(np.prod(space.shape))
+            if isinstance(space, spaces.MultiDiscrete):
+                low = np.asarray(getattr(space, "start", np.zeros_like(space.nvec))).reshape(-1)
+                high = low + np.asarray(space.nvec).reshape(-1) - 1
+            elif isinstance(space, spaces.MultiBinary):
+                low, high = np.zeros(self.obs_size, dtype=np.int64), np.ones(self.obs_size, dtype=np.int64)
+            else:
+                low, high = space.low.reshape(-1), space.high.reshape(-1)
         else:
             raise TypeError(
                 f"{agent} is tabular and hashes its observations: it needs a Discrete, MultiDiscrete, "
                 f"MultiBinary or integer Box observation space, not {type(space).__name__} {space!r} "
                 "(wrap a continuous Box with a discretising wrapper first)"
             )
+        self.low, self.high = low, high  # checked at an observation's first sight
         self._index: dict[Any, int] = {}
         self._observations: list[Any] = []
 
@@ -96,27 +106,48 @@ class StateIndex:
         return len(self._observations)
 
     def key(self, obs: Any) -> Any:
-        if self.scalar:
-            return int(obs)
+        return self._key_and_values(obs)[0]
+
+    def _check_new(self, obs: Any, key: Any, ints: np.ndarray | None) -> None:
+        """An observation seen for the first time must lie in the space (else it is a ``ValueError``)."""
+        values = np.array([key]) if ints is None else ints
+        if np.any(values < self.low) or np.any(values > self.high):
+            raise ValueError(
+                f"observation {obs!r} is outside the agent's observation space (bounds "
+                f"{self.low.tolist()} to {self.high.tolist()})"
+            )
+
+    def _key_and_values(self, obs: Any) -> tuple[Any, np.ndarray | None]:
+        if self.scalar and isinstance(obs, int | np.integer) and not isinstance(obs, bool):
+            return int(obs), None  # the hot path of Discrete observations
         value = np.asarray(obs)
         if value.size != self.obs_size:
             raise ValueError(f"observation {obs!r} has {value.size} entries, the space {self.obs_size}")
-        return value.astype(np.int64, copy=False).tobytes()
+        # a float that is not an integer (1.5) would otherwise hash as its truncation, merging states
+        if value.dtype.kind not in "iubf":
+            raise ValueError(f"observation {obs!r} is not a number")
+        if value.dtype.kind == "f" and not np.all(np.isfinite(value) & (value == np.round(value))):
+            raise ValueError(f"observation {obs!r} is not integer-valued")
+        ints = value.astype(np.int64).reshape(-1)
+        return (int(ints[0]) if self.scalar else ints.tobytes()), ints
 
     def get(self, obs: Any) -> int:
         """The index of ``obs``, or -1 if it was never seen."""
-        return self._index.get(self.key(obs), -1)
+        key, ints = self._key_and_values(obs)
+        index = self._index.get(key, -1)
+        if index < 0:
+            self._check_new(obs, key, ints)
+        return index
 
     def add(self, obs: Any) -> int:
         """The index of ``obs``, giving it the next free index at its first sight."""
-        key = self.key(obs)
+        key, ints = self._key_and_values(obs)
         index = self._index.get(key)
         if index is None:
+            self._check_new(obs, key, ints)
             index = len(self._observations)
             self._index[key] = index
-            self._observations.append(
-                int(obs) if self.scalar else np.asarray(obs).astype(np.int64).reshape(-1).copy()
-            )
+            self._observations.append(key if ints is None or self.scalar else ints.copy())
         return index
 
     def observations(self) -> np.ndarray:
@@ -153,27 +184,6 @@ def linear_epsilon(start: float, final: float, decay_steps: int, t: int) -> floa
 
 
 # ------------------------------------------------------------------------------------------ history
-@dataclass
-class History:
-    """The learning curve of one ``learn`` call: one entry per problem (explore episode).
-
-    ``steps[i]`` is the number of env steps of problem ``i``, ``returns[i]`` its discounted return (a
-    vector for multi-objective agents, a float for scalar ones) and ``epsilon[i]`` the exploration rate
-    at its end.
-    """
-
-    steps: list[int] = field(default_factory=list)
-    returns: list[Any] = field(default_factory=list)
-    epsilon: list[float] = field(default_factory=list)
-
-    @property
-    def total_steps(self) -> int:
-        return int(sum(self.steps))
-
-    def __len__(self) -> int:
-        return len(self.steps)
-
-
 def progress_bar(done: int, total: int, history: History) -> None:
     width = 30
     filled = int(width * done / max(total, 1))

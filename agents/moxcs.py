@@ -121,12 +121,12 @@ class MOXCS(VectorLCSAgent):
             raise ValueError(f"discount must be gamma^t, in (0, 1], got {discount!r}")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
-            return 0
+            return self._env_action(0)
         if self.config.scalarisation == "linear":
             # A preference over the raw returns, as the evaluation protocol scores it (%OP); a constant
             # accrued reward does not change it.
-            return int(actions[int(np.argmax(vectors @ w))])
-        return int(actions[int(np.argmax(self.core.score(past + discount * vectors, w)))])
+            return self._env_action(actions[int(np.argmax(vectors @ w))])
+        return self._env_action(actions[int(np.argmax(self.core.score(past + discount * vectors, w)))])
 
     def predict_front(self, obs: Any) -> np.ndarray:
         """The non-dominated predicted return vectors in ``obs``, ``(k, reward_dim)``, sorted by the first
@@ -143,8 +143,8 @@ class MOXCS(VectorLCSAgent):
         goal = check_vector(target, self.reward_dim, "target")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
-            return 0
-        return int(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
+            return self._env_action(0)
+        return self._env_action(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
 
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
         w = preference(weights, self.reward_dim)

@@ -29,7 +29,8 @@ import numpy as np
 
 from agents._checks import check_vector, check_weights, preference
 from agents.config import SELECTIONS
-from agents.lcs.agent import History, VectorLCSAgent
+from agents.history import History
+from agents.lcs.agent import VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
 from agents.lcs.pareto_sets import DISTANCES, non_dominated
 from agents.lcs.tables import Explanation, RuleTable
@@ -187,12 +188,12 @@ class ParetoXCS(VectorLCSAgent):
         ``weights . q``; without ``weights``, the A1/A2 choice of ``config.selection``."""
         if weights is None:
             sets = self.prediction_sets(obs)
-            return self.core.greedy(sets, random_ties=False) if sets else 0
+            return self._env_action(self.core.greedy(sets, random_ties=False) if sets else 0)
         w = check_weights(weights, self.reward_dim)
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
-            return 0
-        return int(actions[int(np.argmax(vectors @ w))])
+            return self._env_action(0)
+        return self._env_action(actions[int(np.argmax(vectors @ w))])
 
     def predict_front(self, obs: Any) -> np.ndarray:
         """``ND(U_a PA(s, a))``: the predicted non-dominated returns in ``obs``, ``(k, reward_dim)``,
@@ -208,8 +209,8 @@ class ParetoXCS(VectorLCSAgent):
         goal = check_vector(target, self.reward_dim, "target")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
-            return 0
-        return int(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
+            return self._env_action(0)
+        return self._env_action(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
 
     def front_weights(self, obs: Any, resolution: int = 101) -> list[tuple[np.ndarray, np.ndarray | None]]:
         """§3.2.3's construction: for each vector of ``predict_front(obs)`` a weight vector (from an even

@@ -21,8 +21,9 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
-from agents._checks import check_problems, check_vector, preference
-from agents._tabular import History, hypervolume_2d, jit, nd_filter
+from agents._checks import check_problems, check_reward_dim, check_seed, check_vector, preference
+from agents._tabular import hypervolume_2d, jit, nd_filter
+from agents.history import History
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
 
@@ -69,7 +70,8 @@ class ParetoQLearningConfig:
             ],
         )
         if self.ref_point is not None:
-            object.__setattr__(self, "ref_point", tuple(float(v) for v in self.ref_point))
+            ref_point = check_vector(self.ref_point, len(self.ref_point), "ParetoQLearningConfig.ref_point")
+            object.__setattr__(self, "ref_point", tuple(float(v) for v in ref_point))
 
     def replace(self, **changes: Any) -> ParetoQLearningConfig:
         """A copy with some fields changed (``dataclasses.replace``)."""
@@ -227,9 +229,7 @@ class ParetoQLearning:
         name = type(self).__name__
         self.n_actions = tab.check_action_space(name, action_space)
         self.states = tab.StateIndex(name, observation_space)
-        self.reward_dim = int(reward_dim)
-        if self.reward_dim < 1:
-            raise ValueError(f"reward_dim must be >= 1, got {reward_dim!r}")
+        self.reward_dim = check_reward_dim(reward_dim)
         if config.scoring == "hypervolume" and self.reward_dim != 2:
             raise NotImplementedError(
                 f"hypervolume scoring is implemented for 2 objectives, not {self.reward_dim}: use "
@@ -241,8 +241,8 @@ class ParetoQLearning:
         self.action_space = action_space
         self.action_start = int(action_space.start)
         self.config = config
-        self.seed = seed
-        self.rng = np.random.default_rng(seed)
+        self.seed = check_seed(seed)
+        self.rng = np.random.default_rng(self.seed)
         self.t = 0  # env steps learned so far, over all learn calls (drives the epsilon schedule)
         self.episodes = 0
         self.reward_min = np.full(self.reward_dim, np.inf)
@@ -311,16 +311,18 @@ class ParetoQLearning:
         The first reset of each call is seeded from the agent's generator, so the agent's seed (and
         state, after ``load``) fixes the run. ``callback(agent, problem, history)`` runs after every
         episode; returning ``False`` stops. ``progress`` prints a bar to stderr. Returns the
-        :class:`~agents._tabular.History` of this call.
+        :class:`~agents.History` of this call.
         """
+        n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
         tab.check_env_spaces(self, env)
         c = self.config
         gamma = c.gamma
         mode = _SCORE_CODE[c.scoring]
         history = History()
+        if n_problems == 0:
+            return history
         seed: int | None = int(self.rng.integers(2**31 - 1))
         rng = self.rng
-        n_problems = check_problems(n_problems)
         for problem in range(n_problems):
             obs, _ = env.reset(seed=seed)
             seed = None

@@ -16,8 +16,9 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
-from agents._checks import check_problems
-from agents._tabular import History, jit
+from agents._checks import check_problems, check_seed, check_vector
+from agents._tabular import jit
+from agents.history import History
 
 __all__ = ["QLearning", "QLearningConfig"]
 
@@ -58,7 +59,8 @@ class QLearningConfig:
             ],
         )
         if self.weights is not None:
-            object.__setattr__(self, "weights", tuple(float(v) for v in self.weights))
+            weights = check_vector(self.weights, len(self.weights), "QLearningConfig.weights")
+            object.__setattr__(self, "weights", tuple(float(v) for v in weights))
 
     def replace(self, **changes: Any) -> QLearningConfig:
         """A copy with some fields changed (``dataclasses.replace``)."""
@@ -122,8 +124,8 @@ class QLearning:
         self.action_space = action_space
         self.action_start = int(action_space.start)
         self.config = config
-        self.seed = seed
-        self.rng = np.random.default_rng(seed)
+        self.seed = check_seed(seed)
+        self.rng = np.random.default_rng(self.seed)
         self.t = 0
         self.episodes = 0
         self._weights = None if config.weights is None else np.asarray(config.weights, dtype=np.float64)
@@ -168,12 +170,14 @@ class QLearning:
         history)`` runs after every episode; returning ``False`` stops. ``history.returns`` holds the
         discounted scalarised return of each episode.
         """
+        n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
         tab.check_env_spaces(self, env)
         c = self.config
         history = History()
+        if n_problems == 0:
+            return history
         seed: int | None = int(self.rng.integers(2**31 - 1))
         rng = self.rng
-        n_problems = check_problems(n_problems)
         for problem in range(n_problems):
             obs, _ = env.reset(seed=seed)
             seed = None

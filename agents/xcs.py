@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from agents.config import XCSConfig
-from agents.lcs.agent import History, LCSAgent
+from agents.history import History
+from agents.lcs.agent import LCSAgent
 
 __all__ = ["XCS", "History"]
 
@@ -61,7 +62,7 @@ class XCS(LCSAgent):
     def act(self, obs: Any, weights: Any = None) -> int:
         """The greedy action: the largest entry of the prediction array (``weights`` is ignored)."""
         pa = self.prediction_array(obs)
-        return int(self.core.best(pa[0, :, 0]))
+        return self._env_action(self.core.best(pa[0, :, 0]))
 
     def values(self, obs: Any) -> np.ndarray:
         """The prediction array ``PA[a]`` in ``obs`` (NaN where no classifier advocates ``a``)."""

@@ -1,7 +1,8 @@
 """The classifier-system core shared by every LCS agent (XCS, MOXCS): conditions, population arrays,
 the compiled/numpy kernels and Butz & Wilson's algorithm."""
 
-from agents.lcs.agent import History, LCSAgent
+from agents.history import History
+from agents.lcs.agent import LCSAgent
 from agents.lcs.conditions import Interval, Ternary, representation_for
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.population import Population

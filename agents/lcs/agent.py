@@ -9,46 +9,20 @@ from __future__ import annotations
 import dataclasses
 import os
 import sys
-from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
-from agents._checks import check_problems
+from agents._checks import check_problems, check_reward_dim, check_seed
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
+from agents.history import History
 from agents.lcs.conditions import representation_for
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.population import FIELDS
 from agents.lcs.tables import Explanation, RuleTable
 
 VERSION = 2  # 2: the operators draw from blocks of uniforms, saved with the agent
-
-
-@dataclass
-class History:
-    """The learning curve of ``learn``: one entry per explore problem.
-
-    ``steps[i]`` and ``returns[i]`` are the environment steps and the discounted return vector of explore
-    problem ``i``; with ``explore_exploit`` the exploit (test) problem run after it gives
-    ``exploit_steps[i]``, ``exploit_returns[i]`` and ``exploit_weight[i]`` (the weight index it used).
-    ``population[i]`` is the number of macro-classifiers after problem ``i``.
-    """
-
-    steps: list[int] = field(default_factory=list)
-    returns: list[np.ndarray] = field(default_factory=list)
-    exploit_steps: list[int] = field(default_factory=list)
-    exploit_returns: list[np.ndarray] = field(default_factory=list)
-    exploit_weight: list[int] = field(default_factory=list)
-    population: list[int] = field(default_factory=list)
-
-    @property
-    def total_steps(self) -> int:
-        """Environment steps taken by explore and exploit problems together."""
-        return int(sum(self.steps) + sum(self.exploit_steps))
-
-    def __len__(self) -> int:
-        return len(self.steps)
 
 
 def action_names_of(space: spaces.Discrete, names: Any = None) -> tuple[str, ...]:
@@ -94,7 +68,7 @@ class LCSAgent:
         self.action_space = action_space
         self.config = config
         self.reward_dim = int(reward_dim)
-        self.seed = seed
+        self.seed = check_seed(seed)
         self.action_names = action_names_of(action_space, action_names)
         self._names_given = action_names is not None
         self.rng = np.random.default_rng(seed)
@@ -106,6 +80,8 @@ class LCSAgent:
             self.rng,
             **self._normalisation(),
         )
+        # The core counts actions from 0; the env's are ``start + index`` (a ``Discrete(n, start)``).
+        self.core.action_start = self.action_start = int(action_space.start)
 
     # hooks for the subclasses
     def _weights(self) -> tuple[np.ndarray, np.ndarray]:
@@ -128,22 +104,24 @@ class LCSAgent:
         of the agent fixes the whole run. ``callback(agent, problem, history)`` is called after every
         problem; returning ``False`` stops learning. ``progress`` prints a progress bar to stderr.
         """
+        n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
         self._check_env(env)
         history = History()
+        if n_problems == 0:
+            return history
         seed: int | None = int(self.rng.integers(2**31 - 1))
         n_weights = self.core.n_weights
-        n_problems = check_problems(n_problems)
         for problem in range(n_problems):
             weight = int(self.rng.integers(n_weights))
             steps, ret = self.core.run_problem(env, explore=True, weight=weight, seed=seed)
             seed = None
             history.steps.append(steps)
-            history.returns.append(ret)
+            history.returns.append(self._history_return(ret))
             if self.config.explore_exploit:
                 test_weight = problem % n_weights
                 steps, ret = self.core.run_problem(env, explore=False, weight=test_weight)
                 history.exploit_steps.append(steps)
-                history.exploit_returns.append(ret)
+                history.exploit_returns.append(self._history_return(ret))
                 history.exploit_weight.append(test_weight)
             history.population.append(self.core.pop.macro_size())
             if progress:
@@ -153,6 +131,10 @@ class LCSAgent:
         if progress:
             sys.stderr.write("\n")
         return history
+
+    def _history_return(self, ret: np.ndarray) -> Any:
+        """A problem's return as the History holds it: a float for scalar XCS, else the vector."""
+        return float(ret[0]) if self.kind == "xcs" else ret
 
     def _check_env(self, env: Any) -> None:
         if env.observation_space != self.observation_space or env.action_space != self.action_space:
@@ -168,6 +150,10 @@ class LCSAgent:
                 pass
 
     # ------------------------------------------------------------------------------ acting
+    def _env_action(self, index: Any) -> int:
+        """The env's action for the core's action ``index`` (``Discrete.start`` + index)."""
+        return int(index) + self.action_start
+
     def _prediction(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         _raw, x = self.core.encode(obs)
         idx = self.core.match(x)
@@ -344,12 +330,10 @@ class VectorLCSAgent(LCSAgent):
         seed: int | None = None,
         action_names: Any = None,
     ) -> None:
-        if not (isinstance(reward_dim, int | np.integer) and reward_dim >= 1):
-            raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
         super().__init__(
             observation_space,
             action_space,
-            reward_dim=int(reward_dim),
+            reward_dim=check_reward_dim(reward_dim),
             config=config,
             seed=seed,
             action_names=action_names,

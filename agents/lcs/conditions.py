@@ -58,13 +58,14 @@ class Ternary:
     # -------------------------------------------------------------------------------- observations
     def raw(self, obs: Any) -> np.ndarray:
         """The observation as a flat int64 array of bits (raises ``ValueError`` on a non-binary one)."""
-        bits = np.asarray(obs).reshape(-1).astype(np.int64)
-        if bits.size != self.n_bits or np.any((bits != 0) & (bits != 1)):
+        values = np.asarray(obs).reshape(-1)
+        # compared before the cast: 0.5 or 1.7 must not pass as a bit
+        if values.size != self.n_bits or np.any((values != 0) & (values != 1)):
             raise ValueError(
-                f"the agent's observation space is {self.n_bits} bits (0 or 1), got {obs!r} ({bits.size} values): "
+                f"the agent's observation space is {self.n_bits} bits (0 or 1), got {obs!r} ({values.size} values): "
                 "was the agent made (or saved) for another env or observation wrapper?"
             )
-        return bits
+        return values.astype(np.int64)
 
     def pack(self, bits: np.ndarray) -> np.ndarray:
         """Pack 0/1 bits into uint64 words (bit ``i`` is bit ``i % 64`` of word ``i // 64``)."""
@@ -152,10 +153,17 @@ class Interval:
 
     def raw(self, obs: Any) -> np.ndarray:
         x = np.asarray(obs).reshape(-1)
-        if x.size != self.n_attributes or not np.all(x == np.round(x)):
+        integral = x.dtype.kind in "iub" or (x.dtype.kind == "f" and bool(np.all(x == np.round(x))))
+        if x.size != self.n_attributes or not integral:
             raise ValueError(
                 f"the agent's observation space is {self.n_attributes} integers, got {obs!r} ({x.size} values): "
                 "was the agent made (or saved) for another env or observation wrapper?"
+            )
+        if np.any(x < self.low) or np.any(x > self.high):
+            # covering clips to the space, so such an input would never be matched (and learn would loop)
+            raise ValueError(
+                f"observation {obs!r} is outside the agent's observation space (bounds {self.low.tolist()} "
+                f"to {self.high.tolist()})"
             )
         return x.astype(np.int64)
 
@@ -225,6 +233,9 @@ class Interval:
         }
 
 
+_MAX_BOUND = 2**61  # interval bounds, and spans ``high - low + 1``, stay inside int64
+
+
 def _is_integer_dtype(dtype: Any) -> bool:
     return np.issubdtype(dtype, np.integer) or np.issubdtype(dtype, np.bool_)
 
@@ -239,9 +250,13 @@ def representation_for(space: Any) -> Ternary | Interval:
                 f"cannot build classifier conditions for the continuous observation space {_describe(space)}; "
                 "discretise it first (e.g. mo_lcs_envs.wrappers.DiscretizeObservation)"
             )
-        if not (np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))):
-            raise TypeError(f"an integer Box needs finite bounds, got {_describe(space)}")
         low, high = space.low.reshape(-1), space.high.reshape(-1)
+        # Python ints: int64 would wrap a uint64 bound, and ``high - low + 1`` (generality) must fit
+        if any(abs(int(bound)) > _MAX_BOUND for bound in (*low, *high)):
+            raise TypeError(
+                f"the integer space {_describe(space)} is too wide for interval conditions: each attribute's "
+                "bounds must lie within +-2**61"
+            )
         if np.all(low == 0) and np.all(high == 1):
             return Ternary(low.size, tuple(space.shape))
         return Interval(low, high, tuple(space.shape), scalar=False)

@@ -75,12 +75,19 @@ class ClassifierSystem:
         self.hi = np.full(self.k, -np.inf)
         # The MOEA/D reference point z* (§4.2.1 step 3): the best prediction seen per objective.
         self.z_star = np.full(self.k, -np.inf)
-        self._encoded: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        self._encoded: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+        self.action_start = 0  # the env's first action (``Discrete.start``); set by the agent
 
     # ------------------------------------------------------------------------------ observations
     def encode(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
         """``(raw, x)``: the observation as genes' alphabet and in the form matching compares."""
-        key = np.asarray(obs).tobytes() if not isinstance(obs, int) else int(obs).to_bytes(8, "little")
+        # The key holds dtype and shape: equal bytes of another dtype or shape are another observation,
+        # which ``rep.raw`` must see (and may refuse).
+        if isinstance(obs, int):
+            key: tuple = ("int", int(obs))
+        else:
+            array = np.asarray(obs)
+            key = (array.dtype.str, array.shape, array.tobytes())
         hit = self._encoded.get(key)
         if hit is None:
             raw = self.rep.raw(obs)
@@ -275,7 +282,7 @@ class ClassifierSystem:
                 )  # fmt: skip
                 if done:
                     break
-            obs, reward, terminated, truncated, _ = env.step(int(action))
+            obs, reward, terminated, truncated, _ = env.step(int(action) + self.action_start)
             r = self.reward_vector(reward)
             steps_taken += 1
             ret = ret + discount * r

@@ -264,7 +264,7 @@ class ParetoClassifierSystem(ClassifierSystem):
                 # As in the core: the action set is formed before the previous one learns (and breeds).
                 nd = self.observed_set(idx)
                 self.learn_pareto(prev[0], prev[1], prev[2], nd, prev[3])
-            obs, reward, terminated, truncated, _ = env.step(action)
+            obs, reward, terminated, truncated, _ = env.step(action + self.action_start)
             r = self.reward_vector(reward)
             steps_taken += 1
             ret = ret + discount * r

@@ -150,6 +150,15 @@ class Population:
         return {name: getattr(self, name) for name in FIELDS}
 
     def restore(self, arrays: dict[str, np.ndarray], next_uid: int) -> None:
+        """Take the arrays ``arrays()`` saved; a ``ValueError`` if their shapes do not fit this population."""
+        rows = np.shape(arrays["num"])[0] if np.ndim(arrays["num"]) == 1 else -1
+        for name, (cols, _) in FIELDS.items():
+            expected = self._shape(cols, rows)
+            if rows < 0 or np.shape(arrays[name]) != expected or rows > self.capacity_max:
+                raise ValueError(
+                    f"population array {name!r} has shape {np.shape(arrays[name])}, expected {expected} "
+                    f"(at most {self.capacity_max} rows)"
+                )
         for name in FIELDS:
             setattr(self, name, np.array(arrays[name], dtype=self._dtype(name, FIELDS[name][1])))
         self.next_uid = int(next_uid)

@@ -1,0 +1,38 @@
+"""The learning curve every agent's ``learn`` returns (AGENTS-SPEC §1: it includes ``history.steps``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class History:
+    """The learning curve of one ``learn`` call: one entry per explore problem (episode).
+
+    Every agent fills ``steps[i]``, the environment steps of problem ``i``, and ``returns[i]``, its
+    discounted return: a float for the scalar agents (``XCS``, ``QLearning``), a vector for the others.
+    The other lists are filled by the agents they concern and stay empty otherwise:
+
+    - ``epsilon[i]``: the exploration rate at the end of problem ``i`` (``QLearning``,
+      ``ParetoQLearning``);
+    - ``exploit_steps[i]``, ``exploit_returns[i]``, ``exploit_weight[i]``: the exploit (test) problem run
+      after problem ``i`` with ``explore_exploit`` and the weight index it used (the LCS agents);
+    - ``population[i]``: the number of macro-classifiers after problem ``i`` (the LCS agents).
+    """
+
+    steps: list[int] = field(default_factory=list)
+    returns: list[Any] = field(default_factory=list)
+    epsilon: list[float] = field(default_factory=list)
+    exploit_steps: list[int] = field(default_factory=list)
+    exploit_returns: list[Any] = field(default_factory=list)
+    exploit_weight: list[int] = field(default_factory=list)
+    population: list[int] = field(default_factory=list)
+
+    @property
+    def total_steps(self) -> int:
+        """Environment steps taken by explore and exploit problems together."""
+        return int(sum(self.steps) + sum(self.exploit_steps))
+
+    def __len__(self) -> int:
+        return len(self.steps)
