@@ -172,11 +172,26 @@ THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
         (["reproduce", "no-such-experiment"], "unknown experiment"),
         (["render", "--env", "NoSuchEnv-v0", "--out", "x.gif"], "unknown env"),
         (["render", "--env", "MOMaze4-v0", "--out", "x.png"], "must end in .gif or .mp4"),
+        (["render", "--env", "MOMaze4-v0", "--out", "FILE/x.gif"], "cannot write --out"),
+        (
+            [
+                "bench",
+                "--agent",
+                "random",
+                "--env",
+                "MOMaze4-v0",
+                "--env-kwargs",
+                '{"bogus": 1}',
+                "--out",
+                "X",
+            ],
+            "does not take these env_kwargs",
+        ),
     ],
 )
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, args, message):
     (tmp_path / "FILE").write_text("not a folder")
-    args = [str(tmp_path / a) if a in ("X", "FILE", "FILE/sub") else a for a in args]
+    args = [str(tmp_path / a) if a in ("X", "FILE", "FILE/sub", "FILE/x.gif") else a for a in args]
     with pytest.raises(SystemExit) if "--problems" in args else _no_exit():
         code = main(args)
         assert code == 2
@@ -318,3 +333,59 @@ def test_generalisation_scores_on_the_eval_env(tmp_path):
             tmp_path / "x",
             progress=False,
         )
+
+
+def test_a_failing_seed_keeps_the_other_seeds_results(tmp_path):
+    experiment = Experiment(
+        agent="third_party_agent:SlowLearner", seeds=(0, 1, 2), agent_config={"raise_on_seed": 1}, **SMALL
+    )
+    with pytest.raises(RuntimeError, match="seed 1 failed on purpose"):
+        run(experiment, tmp_path, progress=False, workers=2, plots=False)
+    assert sorted(p.name for p in (tmp_path / "seeds").iterdir()) == ["seed_0.json", "seed_2.json"]
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGTERM")
+def test_sigterm_stops_the_workers_and_keeps_finished_seeds(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    args = [
+        sys.executable,
+        "-m",
+        "mo_lcs_envs.benchmark.cli",
+        "bench",
+        "--agent",
+        "third_party_agent:SlowLearner",
+    ]
+    args += ["--config", '{"sleep": 8}', "--env", "MOMaze4-v0", "--problems", "4", "--eval-every", "2"]
+    args += ["--seeds", "2", "--workers", "2", "--no-progress", "--out", str(out)]
+    environ = {**os.environ, "PYTHONPATH": str(TESTS)}
+    process = subprocess.Popen(args, env=environ, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (out / "experiment.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(2)  # both seeds are in their 8 s sleep now
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=30)
+    assert process.returncode == 143, err
+    assert "finished seeds are kept" in err
+    time.sleep(10)  # a worker left running would have finished its seed and written the video by now
+    assert not (out / "rollout.gif").exists() and not (out / "seeds").exists()
+
+
+@pytest.mark.parametrize("env_id", ["MOCoinRun-Env1-v0", "MOCoinRunStepVsReward-Env5-v0"])
+def test_coinrun_runs_write_their_plots_with_or_without_a_front(tmp_path, env_id):
+    # Action Bias defines no front: the plots leave the true front out instead of failing
+    experiment = Experiment(agent="random", env_id=env_id, problems=2, eval_every=1, gamma=0.9, seeds=(0,))
+    summary = run(experiment, tmp_path, progress=False, workers=1)
+    assert (tmp_path / "front.png").is_file()
+    assert any(p.endswith("front.png") for p in summary["plots"])
+
+
+def test_gamma_1_and_1_0_are_the_same_experiment(tmp_path):
+    run(Experiment(agent="random", seeds=(0,), gamma=1, **SMALL), tmp_path, progress=False, plots=False)
+    again = run(
+        Experiment(agent="random", seeds=(0,), gamma=1.0, **SMALL), tmp_path, progress=False, plots=False
+    )
+    assert again["seeds"] == [0]

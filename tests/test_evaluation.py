@@ -236,3 +236,52 @@ def test_recall_and_precision_by_hand():
 def test_bad_weights(weights):
     with pytest.raises(ValueError, match="weight"):
         check_weights(weights, 2)
+
+
+def test_a_coinrun_front_is_searched_once_for_every_evaluation_of_the_same_env(monkeypatch):
+    env = gym.make("MOCoinRunStepVsReward-Env5-v0")
+    base = env.unwrapped
+    calls = []
+    search = type(base)._pareto_front
+
+    def counting(self, *args, **kwargs):
+        calls.append(args)
+        return search(self, *args, **kwargs)
+
+    monkeypatch.setattr(type(base), "_pareto_front", counting)
+    results = [evaluate(Constant(), env, gamma=0.9) for _ in range(3)]
+    assert len(calls) == 1  # evaluate scores on deep copies; they share the env's front cache
+    assert all(r["front_start"] == results[0]["front_start"] for r in results)
+
+
+def test_a_scalarised_env_is_refused_instead_of_scored_wrong():
+    import mo_gymnasium
+
+    env = mo_gymnasium.wrappers.LinearReward(gym.make("MOMaze4-v0"), weight=np.array([0.5, 0.5]))
+    with pytest.raises(ValueError, match="scalarising wrapper"):
+        evaluate(Constant(), env)
+
+
+def test_rollout_leaves_the_given_env_as_it_was_and_takes_one_weight():
+    env = gym.make("MOMaze4-v0")
+    env.reset(seed=0, options={"start": (4, 6)})
+    env.step(0)
+    cell = env.unwrapped.agent_cell
+    rollout(Constant(), env, [0.5, 0.5], start=(3, 5))
+    assert env.unwrapped.agent_cell == cell
+    with pytest.raises(ValueError, match="one weight vector"):
+        rollout(Constant(), env, [[0.5, 0.5], [0.1, 0.9]])
+
+
+def test_the_evaluation_copy_of_a_human_rendered_env_does_not_render(monkeypatch):
+    env = gym.make("MOMaze4-v0", render_mode="human")
+    rendered = []
+    monkeypatch.setattr(type(env.unwrapped), "render", lambda self: rendered.append(1))
+    evaluate(Constant(), env)
+    assert not rendered and env.unwrapped.render_mode == "human"
+
+
+@pytest.mark.parametrize("metric", [thv, op_rate])
+def test_per_cell_metrics_on_an_env_without_cells_say_so_before_scoring(metric):
+    with pytest.raises(ValueError, match=r"needs per-cell fronts.*MOMountainCarZeroThrottle-v0"):
+        metric(Constant(), "MOMountainCarZeroThrottle-v0")

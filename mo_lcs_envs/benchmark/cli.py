@@ -9,7 +9,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -201,6 +203,8 @@ def cmd_render(args) -> None:
         path = (save_mp4 if suffix == ".mp4" else save_gif)(frames, args.out, fps=fps)
     except ImportError as error:  # no MP4 encoder installed: say which extra brings one
         raise UsageError(str(error)) from None
+    except OSError as error:
+        raise UsageError(f"cannot write --out {args.out}: {error.strerror or error}") from None
     print(f"wrote {path} ({len(frames)} frames, {len(weights)} weight(s))")
 
 
@@ -234,9 +238,28 @@ def cmd_reproduce(args) -> None:
     _run(experiment, args.out or f"runs/{args.name}", args.backend, args.workers, not args.no_progress)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a plain ``kill``), raised in the main thread so a run stops as on Ctrl-C: its workers
+    are stopped and the finished seeds kept."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)  # argparse itself exits 2 with one line on bad syntax
+    if threading.current_thread() is not threading.main_thread():
+        return _main(args)  # signal handlers belong to the main thread
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return _main(args)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _main(args) -> int:
     from mo_lcs_envs.benchmark.agents_registry import UnknownAgent
     from mo_lcs_envs.benchmark.runner import ExperimentMismatch
 
@@ -254,11 +277,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, UnknownAgent, ExperimentMismatch, ValueError) as error:
         print(f"mo-lcs {args.command}: error: {error}", file=sys.stderr)
         return USAGE_ERROR
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:
         print(
             "\nmo-lcs: interrupted; finished seeds are kept and a rerun continues from them", file=sys.stderr
         )
-        return 130
+        return 143 if isinstance(interrupt, Terminated) else 130
     return 0
 
 

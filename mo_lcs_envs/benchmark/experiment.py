@@ -74,6 +74,7 @@ class Experiment:
         object.__setattr__(self, "seeds", seeds)
         if not 0.0 < float(self.gamma) <= 1.0:
             raise ValueError(f"gamma must be in (0, 1], got {self.gamma!r}")
+        object.__setattr__(self, "gamma", float(self.gamma))  # 1 and 1.0 are the same experiment
         if self.weights is not None:
             w = check_weights(self.weights, len(self.weights[0]) if len(self.weights) else 2)
             object.__setattr__(self, "weights", tuple(tuple(float(x) for x in row) for row in w))

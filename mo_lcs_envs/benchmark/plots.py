@@ -106,9 +106,14 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
     if learned.ndim != 2 or learned.shape[1] != 2:
         return None
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
-    if hasattr(base, "pareto_front"):
+    if "front_start" in last:  # searched by the evaluation (CoinRun): not again here
+        true = np.asarray(last["front_start"], dtype=float)
+    elif "front_unavailable" in last or not hasattr(base, "pareto_front"):
+        true = None
+    else:
         start = tuple(last["start"]) if "start" in last else None
         true = base.pareto_front(experiment.gamma, start) if start else base.pareto_front(experiment.gamma)
+    if true is not None and len(true):
         ax.plot(true[:, 0], true[:, 1], "o--", color="k", label="true front", markersize=8, fillstyle="none")
     ax.scatter(learned[:, 0], learned[:, 1], color="C3", label="learned (one per weight)", zorder=3)
     where = f" from {tuple(last['start'])}" if "start" in last else " from the start"

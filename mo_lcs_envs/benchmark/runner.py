@@ -226,23 +226,46 @@ def _run_local(
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")  # fork and pygame/threads do not mix
+    failure: BaseException | None = None
     with context.Manager() as manager:
         queue = manager.Queue()
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = [
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        try:
+            pending = {
                 pool.submit(_queued_run, data, seed, str(out) if seed == media_seed else None, queue)
                 for seed in seeds
-            ]
-            pending = set(futures)
+            }
             while pending:
                 _drain(queue, progress)
                 done = {f for f in pending if f.done()}
                 for future in done:
-                    on_done(future.result())
+                    try:
+                        result = future.result()
+                    except Exception as error:  # one seed failed: the others still finish and are kept
+                        failure = failure or error
+                        continue
+                    on_done(result)
                 pending -= done
                 if pending:
                     time.sleep(0.05)
             _drain(queue, progress)
+        except BaseException:
+            _stop(pool)  # interrupted: queued seeds are dropped, running ones stopped, finished ones kept
+            raise
+        pool.shutdown()
+    if failure is not None:
+        raise failure
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel the queued seeds and terminate the workers, so an interrupt returns at once and leaves no
+    process writing into the run's folder."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own workers
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=5)
 
 
 def _queued_run(data, seed, media, queue):
@@ -335,7 +358,10 @@ def run(
     for env_id in (experiment.env_id, experiment.eval_env_id):
         if env_id is not None and env_id not in gym.registry:
             raise ValueError(f"unknown env id {env_id!r}; `mo-lcs list` shows the registered ids")
-    probe = experiment.make_env(evaluation=True)  # fail on bad kwargs or weights before anything is written
+    try:  # fail on bad kwargs or weights before anything is written
+        probe = experiment.make_env(evaluation=True)
+    except TypeError as error:  # an unknown env keyword: the env's constructor names it
+        raise ValueError(f"the env does not take these env_kwargs: {error}") from None
     if experiment.weights is not None:
         check_weights(experiment.weights, getattr(probe.unwrapped, "reward_dim", 1))
     probe.close()
@@ -352,11 +378,7 @@ def run(
     if results:
         log(f"reusing the finished results of seed(s) {', '.join(map(str, sorted(results)))} in {out_dir}")
     pending = [s for s in experiment.seeds if s not in results]
-    media_seed = (
-        experiment.seeds[0]
-        if experiment.seeds[0] in pending or not (out_dir / "rollout.gif").exists()
-        else None
-    )
+    media_seed = experiment.seeds[0] if experiment.seeds[0] in pending or _video_missing(out_dir) else None
     if media_seed is not None and media_seed not in pending:
         pending.insert(0, media_seed)  # the video needs the learned agent: relearn that seed once
     workers = workers or min(len(pending), os.cpu_count() or 1) or 1
@@ -387,6 +409,18 @@ def run(
         )
         write_json_atomic(out_dir / "summary.json", summary)
     return summary
+
+
+def _video_missing(out_dir: Path) -> bool:
+    """Whether the rollout video could be written but is not there (then seed 0 is relearned for it);
+    without Pillow or an MP4 encoder it never can be, and the seed is not relearned at every rerun."""
+    from importlib.util import find_spec
+
+    from mo_lcs_envs.rendering import mp4_available
+
+    if (out_dir / "rollout.gif").exists() or (out_dir / "rollout.mp4").exists():
+        return False
+    return find_spec("PIL") is not None or mp4_available()
 
 
 def summarise(experiment: Experiment, seed_results: Sequence[Mapping[str, Any]]) -> dict[str, Any]:

@@ -57,12 +57,17 @@ def check_weights(weights: Any, reward_dim: int) -> np.ndarray:
 
 
 def as_env(env: str | gym.Env, **kwargs: Any) -> gym.Env:
-    """An evaluation env: made from an id, or a deep copy of a made one (whose state stays untouched)."""
+    """An evaluation env: made from an id, or a deep copy of a made one (whose state stays untouched).
+
+    A copy of a ``render_mode="human"`` env does not render: scoring runs thousands of episodes."""
     if isinstance(env, str):
         return gym.make(env, **kwargs)
     if not isinstance(env, gym.Env):
         raise TypeError(f"env must be an id or a gymnasium.Env, got {type(env).__name__}")
-    return copy.deepcopy(env)
+    copied = copy.deepcopy(env)
+    if getattr(copied.unwrapped, "render_mode", None) == "human":
+        copied.unwrapped.render_mode = None
+    return copied
 
 
 def _max_steps(env: gym.Env) -> int:
@@ -97,6 +102,11 @@ def _episode(
             actions.append(action)
         obs, reward, terminated, truncated, info = step(action)
         values = np.asarray(reward, dtype=np.float64).reshape(-1).tolist()
+        if len(values) != reward_dim:
+            raise ValueError(
+                f"the env returned the reward {reward!r} for reward_dim={reward_dim}: score on the env "
+                "without a scalarising wrapper (such as mo_gymnasium's LinearReward)"
+            )
         for i, value in enumerate(values):
             discounted[i] += discount * value
             total[i] += value
@@ -119,10 +129,13 @@ def rollout(
     """``J(agent, env, weights, start, gamma)``: the discounted return of one greedy episode.
 
     The episode starts in ``start`` (``reset(options={"start": start})``) or wherever ``reset(seed=seed)``
-    puts it. ``env`` is used as given when it is an env object (pass a copy to keep yours untouched).
+    puts it. As every score, it runs on a copy of ``env``: yours is left as it was.
     """
-    env = gym.make(env) if isinstance(env, str) else env
-    w = check_weights(weights, env.unwrapped.reward_dim)[0]
+    env = as_env(env)
+    rows = check_weights(weights, env.unwrapped.reward_dim)
+    if rows.shape[0] != 1:
+        raise ValueError(f"rollout takes one weight vector, got {rows.shape[0]}: call it once per weight")
+    w = rows[0]
     options = None if start is None else {"start": tuple(start)}
     return _episode(agent, env, w, options, seed, gamma)[0]
 
@@ -166,7 +179,12 @@ def _has_cells(env: gym.Env) -> bool:
 
 def _require_cells(env: gym.Env, what: str) -> None:
     if not _has_cells(env):
-        raise ValueError(f"{what} needs per-cell fronts (a grid world); {env.unwrapped.spec or env} has none")
+        spec = env.unwrapped.spec
+        name = spec.id if spec is not None else type(env.unwrapped).__name__
+        raise ValueError(
+            f"{what} needs per-cell fronts (a grid world); {name} has none: use evaluate() for its "
+            "start-state metrics"
+        )
 
 
 def thv_star(env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0) -> float:
@@ -196,6 +214,8 @@ def thv(
     agent: Agent, env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0
 ) -> float:
     """THV (thesis eqs 3.7-3.8): the sum over open cells of the hypervolume of the agent's returns."""
+    env = as_env(env)
+    _require_cells(env, "thv")
     return evaluate(agent, env, weights, gamma)["thv"]
 
 
@@ -203,6 +223,8 @@ def op_rate(
     agent: Agent, env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0
 ):
     """%OP (thesis §3.3.2) as ``(mean over weights, per-weight array)``, as fractions in [0, 1]."""
+    env = as_env(env)
+    _require_cells(env, "op_rate")
     result = evaluate(agent, env, weights, gamma)
     return result["op"], np.asarray(result["op_per_weight"])
 
@@ -371,6 +393,7 @@ def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma:
     result["hv_start"] = hypervolume(returns, ref)
     front = _start_front(base, gamma, result)
     if front is not None:
+        result["front_start"] = front.tolist()  # what the front plot draws, without searching again
         result["hv_start_star"] = hypervolume(front, ref)
         result["igd"] = igd(front, estimate)
         result["front_recall"] = front_recall(returns, front)

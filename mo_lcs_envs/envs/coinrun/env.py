@@ -78,6 +78,17 @@ def check_level(rows: Any, name: str = "level") -> tuple[str, ...]:
     return rows
 
 
+class _SharedCache(dict):
+    """A dict that deep copies share: the evaluation protocol scores on a deep copy of the env, and the
+    front it searches there (up to minutes) must serve the next checkpoint too. Pickling still copies it."""
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> _SharedCache:
+        return self
+
+    def __reduce__(self) -> Any:
+        return (_SharedCache, (dict(self),))
+
+
 class CoinRunBase(gym.Env):
     """Shared machinery of the CoinRun envs; ``CoinRun`` and ``MOCoinRun`` set the reward rule."""
 
@@ -176,7 +187,7 @@ class CoinRunBase(gym.Env):
         self._obs_cache: dict[tuple, np.ndarray] = {}
         # pareto_front's answers (or its budget error) per (gamma, start, horizon, max_states): the level
         # and the dynamics are fixed per instance, and the search can take minutes (Jump Block)
-        self._front_cache: dict[tuple, np.ndarray | SearchBudgetExceeded] = {}
+        self._front_cache: dict[tuple, np.ndarray | SearchBudgetExceeded] = _SharedCache()
         self._engine_steps = 0
         self._decisions = 0
         self._coins_collected = 0
