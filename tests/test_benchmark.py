@@ -173,6 +173,7 @@ THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
         (["render", "--env", "NoSuchEnv-v0", "--out", "x.gif"], "unknown env"),
         (["render", "--env", "MOMaze4-v0", "--out", "x.png"], "must end in .gif or .mp4"),
         (["render", "--env", "MOMaze4-v0", "--out", "FILE/x.gif"], "cannot write --out"),
+        (["render", "--env", "MOMaze4-v0", "--agent", "moxcs", "--out", "x.gif"], "pass --agent-file"),
         (
             [
                 "bench",

@@ -285,3 +285,8 @@ def test_the_evaluation_copy_of_a_human_rendered_env_does_not_render(monkeypatch
 def test_per_cell_metrics_on_an_env_without_cells_say_so_before_scoring(metric):
     with pytest.raises(ValueError, match=r"needs per-cell fronts.*MOMountainCarZeroThrottle-v0"):
         metric(Constant(), "MOMountainCarZeroThrottle-v0")
+
+
+def test_a_scalar_env_is_evaluated_with_its_one_weight_by_default():
+    result = evaluate(Constant(), "CoinRun-Env1-v0")
+    assert result["weights"] == [[1.0]] and len(result["steps_per_weight"]) == 1

@@ -236,10 +236,19 @@ def is_scalar_class(cls: Any) -> bool:
     )
 
 
-def agent_class(name: str) -> Any:
-    """The class behind a registered baseline name or a ``module:Class`` (for ``cls.load(path)``)."""
+def agent_class_or_none(name: str) -> Any:
+    """The class behind a registered baseline name or a ``module:Class``; None for a factory-built agent
+    (``random``)."""
     check_agent(name)
     entry = _REGISTRY.get(name)
     if entry is not None and entry.target is None:
-        raise UnknownAgent(f"agent {name!r} is built by a factory and cannot load saved files")
+        return None
     return _import(entry.target if entry is not None and entry.target else name)
+
+
+def agent_class(name: str) -> Any:
+    """:func:`agent_class_or_none` for ``cls.load(path)``: a factory-built agent is an ``UnknownAgent``."""
+    cls = agent_class_or_none(name)
+    if cls is None:
+        raise UnknownAgent(f"agent {name!r} is built by a factory and cannot load saved files")
+    return cls

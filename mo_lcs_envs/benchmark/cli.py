@@ -188,6 +188,9 @@ def cmd_render(args) -> None:
             raise UsageError(f"--agent-file {args.agent_file} does not exist")
         agent = cls.load(args.agent_file)
     else:
+        if args.agent and hasattr(agents_registry.agent_class_or_none(args.agent), "learn"):
+            # a learning agent built here has learned nothing: its video would show an untrained policy
+            raise UsageError(f"--agent {args.agent} learns: pass --agent-file with one it saved")
         agent = agents_registry.make_agent(args.agent or "random", env, args.seed, {})
     frames = []
     for w in weights:

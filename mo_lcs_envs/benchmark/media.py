@@ -40,7 +40,8 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
     from mo_lcs_envs.rendering import save_gif
 
     env = experiment.make_env(evaluation=True, render_mode="rgb_array")
-    start = start_cell(env)
+    # the cell the start-state metrics and front.png use, at the experiment's gamma
+    start = start_cell(env, gamma=experiment.gamma)
     frames = []
     for w in video_weights(weights):
         options = None if start is None else {"start": start}

@@ -33,7 +33,10 @@ class Agent(Protocol):
 
 
 def default_weights(reward_dim: int = 2) -> np.ndarray:
-    """11 evenly spaced bi-objective weights from (0, 1) to (1, 0) (thesis §3.3.2)."""
+    """11 evenly spaced bi-objective weights from (0, 1) to (1, 0) (thesis §3.3.2); the single weight
+    ``[[1.0]]`` for a scalar env (CoinRun-Env1/5)."""
+    if reward_dim == 1:
+        return np.ones((1, 1))
     if reward_dim != 2:
         raise ValueError(f"default weights are bi-objective; pass weights= for {reward_dim} objectives")
     w = np.linspace(0.0, 1.0, 11)
@@ -161,15 +164,16 @@ def reference_point(env: gym.Env, gamma: float = 1.0) -> np.ndarray:
     return np.minimum(0.0, np.asarray(base.reward_space.low, dtype=np.float64)) * horizon
 
 
-def start_cell(env: gym.Env, fronts: dict | None = None) -> tuple[int, int] | None:
+def start_cell(env: gym.Env, fronts: dict | None = None, gamma: float = 1.0) -> tuple[int, int] | None:
     """The cell the start-state metrics use: the env's fixed start, else the open cell whose front has the
-    most points (the first in row-major order), so that the start-state front shows a trade-off."""
+    most points (the first in row-major order), so that the start-state front shows a trade-off.
+    ``fronts`` are the per-cell fronts at the evaluation's ``gamma`` (computed when not given)."""
     base = env.unwrapped
     if getattr(base, "fixed_start", None) is not None:
         return base.fixed_start
     if not _has_cells(env):
         return None
-    fronts = fronts if fronts is not None else base.pareto_fronts()
+    fronts = fronts if fronts is not None else base.pareto_fronts(gamma)
     return max(base.open_cells, key=lambda c: len(fronts[c]))
 
 
