@@ -290,3 +290,17 @@ def test_per_cell_metrics_on_an_env_without_cells_say_so_before_scoring(metric):
 def test_a_scalar_env_is_evaluated_with_its_one_weight_by_default():
     result = evaluate(Constant(), "CoinRun-Env1-v0")
     assert result["weights"] == [[1.0]] and len(result["steps_per_weight"]) == 1
+
+
+def test_fronts_count_with_a_shorter_time_limit_given_to_gym_make():
+    short = gym.make("MOMaze4-v0", max_episode_steps=4)
+    base = gym.make("MOMaze4-v0").unwrapped
+    base.max_episode_steps = 4
+    # from (3, 5) the near F takes 3 steps, the far G 7: only F fits in 4
+    np.testing.assert_array_equal(base.pareto_front(1.0, (3, 5)), [[-3.0, 30.0]])
+    np.testing.assert_array_equal(base.hv_reference_point(), [-4.0, 0.0])
+    expected = thv_star(gym.wrappers.TimeLimit(base, 4))
+    assert thv_star(short) == expected < thv_star("MOMaze4-v0")
+    assert short.unwrapped.max_episode_steps == 50  # the caller's env is left as it was
+    with pytest.raises(ValueError, match="max_episode_steps"):
+        base.max_episode_steps = 0

@@ -22,6 +22,7 @@ from gymnasium.error import ResetNeeded
 from mo_lcs_envs.core import observations
 from mo_lcs_envs.core.cells import SYMBOL_CODES, Cell
 from mo_lcs_envs.core.pareto import check_gamma, convex_coverage_set, front_from_distances
+from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.core.validation import check_action, check_cell
 
 Position = tuple[int, int]
@@ -66,7 +67,7 @@ def check_values(values: Sequence[float], expected: int, name: str) -> tuple[flo
     return floats
 
 
-class GridWorld(gym.Env):
+class GridWorld(TimeLimited, gym.Env):
     """Base class of every grid world: a map, final cells with treasure values, and a start rule.
 
     Subclasses call ``super().__init__`` with the layout and the value of each final cell; they write the
@@ -190,13 +191,6 @@ class GridWorld(gym.Env):
         """The agent's current cell, ``None`` before the first reset."""
         return None if self._state is None else self._cells[self._state]
 
-    @property
-    def max_episode_steps(self) -> int:
-        """The time limit: the registry's when made with ``gym.make``, else the family default."""
-        if self.spec is not None and self.spec.max_episode_steps is not None:
-            return int(self.spec.max_episode_steps)
-        return self.default_max_episode_steps
-
     def neighbors(self, cell: Position) -> str:
         """The 8 chars the "neighbors" view reads around ``cell`` (NW, N, NE, W, E, SW, S, SE)."""
         return observations.neighbor_chars(self._layout, self._checked_cell(cell, "cell"))
@@ -211,7 +205,8 @@ class GridWorld(gym.Env):
 
         ``start`` defaults to the env's fixed start (a ``ValueError`` if it has none). Rows are sorted by
         the first objective. Exact for any ``gamma`` in (0, 1]: computed from the shortest path to each
-        final cell (SPEC §1), keeping the paths that fit in the time limit.
+        final cell (SPEC §1), keeping the paths that fit in the time limit (``max_episode_steps``); when
+        none fits, the one return is the time-out's, ``hv_reference_point(gamma)``.
         """
         gamma = check_gamma(gamma)
         if start is None:
@@ -223,6 +218,8 @@ class GridWorld(gym.Env):
         cell = self.check_open_cell(start, "start")
         limit = self.max_episode_steps
         distances = {f: d for f, d in self._distances()[cell].items() if d <= limit}
+        if not distances:  # no final cell within the limit: every episode times out with nothing
+            return self.hv_reference_point(gamma)[None, :]
         return front_from_distances(distances, self._final_values, gamma)
 
     def pareto_fronts(self, gamma: float = 1.0) -> dict[Position, np.ndarray]:

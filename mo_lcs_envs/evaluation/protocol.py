@@ -16,6 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 from mo_lcs_envs.core.pareto import SearchBudgetExceeded, as_points, non_dominated
+from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
 # AGENTS-SPEC §3: a learned return attains the optimum when within this relative tolerance.
@@ -68,8 +69,11 @@ def as_env(env: str | gym.Env, **kwargs: Any) -> gym.Env:
     if not isinstance(env, gym.Env):
         raise TypeError(f"env must be an id or a gymnasium.Env, got {type(env).__name__}")
     copied = copy.deepcopy(env)
-    if getattr(copied.unwrapped, "render_mode", None) == "human":
-        copied.unwrapped.render_mode = None
+    base = copied.unwrapped
+    if getattr(base, "render_mode", None) == "human":
+        base.render_mode = None
+    if isinstance(base, TimeLimited) and copied.spec is not None and copied.spec.max_episode_steps:
+        base.max_episode_steps = copied.spec.max_episode_steps  # the fronts count with the wrapper's limit
     return copied
 
 

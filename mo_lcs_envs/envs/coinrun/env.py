@@ -18,6 +18,7 @@ from gymnasium.error import ResetNeeded
 
 from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS
 from mo_lcs_envs.core.pareto import SearchBudgetExceeded, check_gamma, non_dominated
+from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.core.validation import check_action, check_cell
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.maps.coinrun_levels import LEVELS
@@ -89,7 +90,7 @@ class _SharedCache(dict):
         return (_SharedCache, (dict(self),))
 
 
-class CoinRunBase(gym.Env):
+class CoinRunBase(TimeLimited, gym.Env):
     """Shared machinery of the CoinRun envs; ``CoinRun`` and ``MOCoinRun`` set the reward rule."""
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 8}
@@ -226,13 +227,6 @@ class CoinRunBase(gym.Env):
     @property
     def obs_mode(self) -> str:
         return self._obs_mode
-
-    @property
-    def max_episode_steps(self) -> int:
-        """The decision limit: the registry's when made with ``gym.make``, else the family default."""
-        if self.spec is not None and self.spec.max_episode_steps is not None:
-            return int(self.spec.max_episode_steps)
-        return self.default_max_episode_steps
 
     def get_keys_to_action(self) -> dict[str, int]:
         """Keys for ``gymnasium.utils.play.play``: d right, a left, w jump (fires on release), s down."""
