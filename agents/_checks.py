@@ -38,44 +38,32 @@ def preference(weights: Any, dim: int) -> np.ndarray:
     return np.full(dim, 1.0 / dim) if weights is None else check_weights(weights, dim)
 
 
-def check_problems(n_problems: Any) -> int:
-    """A learning budget: a non-negative int (0 learns nothing, on purpose)."""
-    if isinstance(n_problems, bool):
-        raise ValueError(f"n_problems must be an int, got {n_problems!r}")
+def check_int(value: Any, name: str, minimum: int, error: type[Exception] = ValueError) -> int:
+    """``value`` as a Python int ``>= minimum`` (a numpy integer too; a bool, a float or a string is
+    ``error``, a value below ``minimum`` a ``ValueError``, each naming ``name``)."""
     try:
-        n = operator.index(n_problems)
+        if isinstance(value, bool):
+            raise TypeError
+        n = operator.index(value)
     except TypeError:
-        raise ValueError(f"n_problems must be an int, got {n_problems!r}") from None
-    if n < 0:
-        raise ValueError(f"n_problems must be >= 0, got {n}")
+        raise error(f"{name} must be an int >= {minimum}, got {type(value).__name__} {value!r}") from None
+    if n < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {n}")
     return n
 
 
+def check_problems(n_problems: Any) -> int:
+    """A learning budget: a non-negative int (0 learns nothing, on purpose)."""
+    return check_int(n_problems, "n_problems", 0)
+
+
 def check_seed(seed: Any) -> int | None:
-    """An agent's seed: ``None`` or an int (a numpy integer becomes a Python int, so ``save`` can write
-    it). A ``Generator`` is refused: the agent owns its generator, and sharing the caller's would make
-    the caller's draws part of the agent's run."""
-    if seed is None:
-        return None
-    if isinstance(seed, bool):
-        raise TypeError(f"seed must be an int or None, got {seed!r}")
-    try:
-        value = operator.index(seed)
-    except TypeError:
-        raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}") from None
-    if value < 0:
-        raise ValueError(f"seed must be >= 0 (numpy's SeedSequence), got {value}")
-    return value
+    """An agent's seed: ``None`` or an int >= 0 (a numpy integer becomes a Python int, so ``save`` can
+    write it). A ``Generator`` is refused: the agent owns its generator, and sharing the caller's would
+    make the caller's draws part of the agent's run."""
+    return None if seed is None else check_int(seed, "seed", 0, TypeError)
 
 
 def check_reward_dim(reward_dim: Any) -> int:
     """The number of objectives: an int >= 1 (not a bool, a float or a string)."""
-    if isinstance(reward_dim, bool):
-        raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
-    try:
-        k = operator.index(reward_dim)
-    except TypeError:
-        raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}") from None
-    if k < 1:
-        raise ValueError(f"reward_dim must be a positive integer, got {reward_dim!r}")
-    return k
+    return check_int(reward_dim, "reward_dim", 1)
