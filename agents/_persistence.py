@@ -63,9 +63,11 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
     """Write ``meta`` (as JSON) and ``arrays`` to one ``.npz`` atomically (temp file, then ``os.replace``).
 
     Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``. Saving over a symlink
-    writes the file it points to, and an existing file keeps its permissions.
+    writes the file it points to, and an existing file keeps its permissions. Missing parent folders are
+    created (``agent.save("run/moxcs.npz")``, as in AGENTS-SPEC §1).
     """
     target = Path(os.path.realpath(path))
+    target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
     # 0o666 minus the umask, as any file the user writes (tempfile's mkstemp would make it owner-only);
     # the same rule as mo_lcs_envs/_files.py, which this package does not import.

@@ -262,8 +262,9 @@ class MOXCSConfig:
 
     @classmethod
     def thesis_dst(cls) -> MOXCSConfig:
-        """Thesis §4.5.2 (Deep Sea Treasure with integer inputs, min-max intervals): the §4.3 settings."""
-        return cls.thesis_maze()
+        """Thesis §4.5.2 (Deep Sea Treasure with integer inputs, min-max intervals): the §4.3 settings with
+        gamma = 0.85 ("the discount rate in the experiment is 0.85", §4.5.3)."""
+        return dataclasses.replace(cls.thesis_maze(), gamma=0.85)
 
     @classmethod
     def thesis_dstc(cls) -> MOXCSConfig:

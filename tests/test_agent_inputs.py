@@ -245,3 +245,9 @@ def test_saving_over_a_symlink_writes_its_target_and_keeps_the_mode(tmp_path):
     agent.save(link)
     assert link.is_symlink() and stat.S_IMODE(target.stat().st_mode) == 0o600
     assert QLearning.load(link).episodes == agent.episodes
+
+
+def test_save_creates_missing_folders(tmp_path):
+    agent = make("MOXCS", spaces.Discrete(5))
+    agent.save(tmp_path / "run" / "deeper" / "moxcs.npz")
+    assert MOXCS.load(tmp_path / "run" / "deeper" / "moxcs.npz").seed == agent.seed

@@ -126,7 +126,7 @@ def test_killed_run_resumes_without_redoing_finished_seeds(tmp_path):
     killed = cli(*args, env={"MO_LCS_TEST_DIE": "1"})
     assert killed.returncode == 3  # died hard in the middle of seed 1
     assert sorted(p.name for p in (out / "seeds").iterdir()) == ["seed_0.json"]
-    assert not list(out.rglob("*.tmp")) or all(p.name.startswith(".") for p in out.rglob("*.tmp"))
+    assert not list(out.rglob("*.tmp"))  # the seed died while learning, not while writing
     seed0 = (out / "seeds" / "seed_0.json").read_text()
     resumed = cli(*args)
     assert resumed.returncode == 0, resumed.stderr
@@ -390,3 +390,19 @@ def test_gamma_1_and_1_0_are_the_same_experiment(tmp_path):
         Experiment(agent="random", seeds=(0,), gamma=1.0, **SMALL), tmp_path, progress=False, plots=False
     )
     assert again["seeds"] == [0]
+
+
+def test_every_thesis_experiment_builds_its_agent_config():
+    # a preset name that no config has would only fail when someone runs `mo-lcs reproduce`
+    from mo_lcs_envs.benchmark import agents_registry, runner, thesis
+
+    for name, experiment in thesis.EXPERIMENTS.items():
+        if not agents_registry.is_available(experiment.agent) or "preset" not in experiment.agent_config:
+            continue
+        env, values = runner.make_learning_env(experiment)  # takes the harness' own keys out
+        env.close()
+        cls = agents_registry.agent_class(experiment.agent)
+        config = agents_registry.baseline_config(cls.config_class, values)
+        assert hasattr(config, "gamma"), name
+        if experiment.agent in ("moxcs", "pareto-xcs", "pql"):  # multi-objective: learns as it is scored
+            assert config.gamma == experiment.gamma or experiment.gamma == 1.0, name

@@ -11,7 +11,7 @@ from gymnasium import spaces
 
 from agents import XCSConfig
 from agents.config import MOXCSConfig
-from agents.lcs import backend, kernels
+from agents.lcs import backend, kernels, steps
 from agents.lcs.conditions import HASH, Interval, Ternary, representation_for
 from agents.lcs.core import ClassifierSystem, two_point_crossover
 
@@ -543,10 +543,18 @@ def test_subsumption_needs_experience_and_accuracy():
 
 
 def test_interval_is_more_general_is_containment():
-    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
-    assert rep.is_more_general(np.array([0, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]))
-    assert not rep.is_more_general(np.array([1, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]))
-    assert not rep.is_more_general(np.array([2, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]))
+    # the operator subsumption runs (on both paths), thesis §4.2.2 (4): contains and differs
+    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False).kernel_rep()
+    for ops in (steps.PYTHON, steps.COMPILED):
+        assert ops.is_more_general(
+            np.array([0, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep
+        )
+        assert not ops.is_more_general(
+            np.array([1, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep
+        )
+        assert not ops.is_more_general(
+            np.array([2, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep
+        )
 
 
 def test_action_set_subsumption():

@@ -420,6 +420,7 @@ def test_harness_builds_and_runs_it():
     assert agent.act(env.reset(seed=0)[0], np.array([0.1, 0.9])) in range(4)
 
 
+@pytest.mark.skipif(not tab.NUMBA_ENABLED, reason="without numba both sides are the Python path")
 def test_numba_and_python_paths_learn_identically(monkeypatch):
     env = gym.make("MOMaze4-v0", obs_mode="position")
     compiled = make(env, seed=5)

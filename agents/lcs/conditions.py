@@ -114,26 +114,9 @@ class Ternary:
         """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
         return (True, self.n_bits, _NO_BOUNDS, _NO_BOUNDS)
 
-    def is_more_general(self, a_gen, b_gen, a_spec, b_spec) -> bool:
-        """Every bit ``gen`` specifies is specified alike in ``spec``, and ``gen`` has more '#'."""
-        if np.any(a_gen & ~a_spec) or np.any((b_gen ^ b_spec) & a_gen):
-            return False
-        return int(np.bitwise_count(a_gen).sum()) < int(np.bitwise_count(a_spec).sum())
-
-    def generality(self, a: np.ndarray, b: np.ndarray) -> float:
-        """The number of '#' (for the most general classifier of action-set subsumption)."""
-        return float(self.n_bits - int(np.bitwise_count(a).sum()))
-
-    def generality_all(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """:meth:`generality` of every row of the planes."""
-        return self.n_bits - np.bitwise_count(a).sum(axis=1).astype(np.float64)
-
     def text(self, a: np.ndarray, b: np.ndarray) -> str:
         """The condition as ``01#1...``, one char per bit in observation order."""
         return "".join("#" if g == HASH else str(int(g)) for g in self.genes(a, b))
-
-    def spec(self) -> dict[str, Any]:
-        return {"kind": self.kind, "n_bits": self.n_bits, "shape": list(self.shape)}
 
 
 class Interval:
@@ -204,33 +187,12 @@ class Interval:
         steps.PYTHON.mutate(out, raw, _operator_params(mu=mu, s_0=s_0), rng, self.kernel_rep())
         return out
 
-    def is_more_general(self, a_gen, b_gen, a_spec, b_spec) -> bool:
-        """Thesis §4.2.2 (4): ``gen`` contains ``spec`` (``l_g <= l_s``, ``u_g >= u_s``) and differs."""
-        contains = bool(np.all(a_gen <= a_spec) and np.all(b_gen >= b_spec))
-        return contains and bool(np.any(a_gen != a_spec) or np.any(b_gen != b_spec))
-
-    def generality(self, a: np.ndarray, b: np.ndarray) -> float:
-        """The share of the space the intervals cover, summed over attributes."""
-        return float(np.sum((b - a + 1) / (self.high - self.low + 1)))
-
-    def generality_all(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.sum((b - a + 1) / (self.high - self.low + 1), axis=1)
-
     def text(self, a: np.ndarray, b: np.ndarray) -> str:
         """The condition as ``[l0,u0] [l1,u1]``; a full-range attribute reads ``#``."""
         parts = []
         for lo, hi, low, high in zip(a, b, self.low, self.high, strict=True):
             parts.append("#" if lo == low and hi == high else f"[{int(lo)},{int(hi)}]")
         return " ".join(parts)
-
-    def spec(self) -> dict[str, Any]:
-        return {
-            "kind": self.kind,
-            "low": self.low.tolist(),
-            "high": self.high.tolist(),
-            "shape": list(self.shape),
-            "scalar": self.scalar,
-        }
 
 
 _MAX_BOUND = 2**61  # interval bounds, and spans ``high - low + 1``, stay inside int64
@@ -271,10 +233,3 @@ def representation_for(space: Any) -> Ternary | Interval:
         f"classifier systems read MultiBinary, MultiDiscrete, Discrete or integer Box observations, "
         f"not {_describe(space)}"
     )
-
-
-def representation_from_spec(spec: dict[str, Any]) -> Ternary | Interval:
-    """Rebuild a representation from :meth:`spec` (used by ``load``)."""
-    if spec["kind"] == "ternary":
-        return Ternary(spec["n_bits"], tuple(spec["shape"]))
-    return Interval(np.array(spec["low"]), np.array(spec["high"]), tuple(spec["shape"]), spec["scalar"])

@@ -113,7 +113,8 @@ def _import(target: str) -> Any:
         module = importlib.import_module(module_name)
     except ImportError as error:
         raise UnknownAgent(
-            f"cannot import module {module_name!r} for agent {target!r}: {error} (the module must be importable: is its folder on PYTHONPATH?)"
+            f"cannot import module {module_name!r} for agent {target!r}: {error} "
+            "(the module must be importable: is its folder on PYTHONPATH?)"
         ) from None
     try:
         return getattr(module, attribute)

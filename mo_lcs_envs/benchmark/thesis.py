@@ -68,7 +68,7 @@ _add(
     _thesis(
         env_id="MODeepSeaTreasureCorridor-v0",
         agent="moxcs",
-        agent_config={"preset": "thesis_dst"},
+        agent_config={"preset": "thesis_dstc"},
         problems=3500,
         name="ch4-dstc-moxcs",
         cite="thesis §4.5.1, Fig 4.11 (MOXCS on Deep Sea Treasure Corridor)",
@@ -88,7 +88,7 @@ _add(
     _thesis(
         env_id="MODeepSeaTreasure-v0",
         agent="moxcs",
-        agent_config={"preset": "thesis_dst_integer"},
+        agent_config={"preset": "thesis_dst"},  # learns at gamma 0.85, as it is scored
         problems=3500,
         gamma=0.85,
         name="ch4-dst-moxcs",
@@ -198,6 +198,7 @@ _add(
         agent_config={"preset": "thesis_mountain_car", "scalarize_weights": (1.0, 0.0)},
         problems=200,
         eval_every=5,
+        gamma=0.99,  # §6.4's gamma: the presets learn with it, so the returns are scored with it too
         weights=((1.0, 0.0),),
         wrappers=("DiscretizeObservation", "BinaryObservation"),
         name="ch6-mountaincar-xcs",
@@ -212,6 +213,7 @@ _add(
         agent_config={"scalarize_weights": (1.0, 0.0)},
         problems=200,
         eval_every=5,
+        gamma=0.99,  # §6.4's gamma: the presets learn with it, so the returns are scored with it too
         weights=((1.0, 0.0),),
         wrappers=("DiscretizeObservation",),
         name="ch6-mountaincar-q-learning",
@@ -226,6 +228,7 @@ _add(
         agent_config={"preset": "thesis_mountain_car"},
         problems=200,
         eval_every=5,
+        gamma=0.99,  # §6.4's gamma: the presets learn with it, so the returns are scored with it too
         weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
         wrappers=("DiscretizeObservation", "BinaryObservation"),
         name="ch6-mountaincar-moxcs",
