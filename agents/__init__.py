@@ -1,5 +1,5 @@
-"""Baseline agents for mo-lcs-envs: the classifier systems XCS and MOXCS (thesis chapters 2.6.4 and 4),
-Pareto Q-learning (the chapter 4 baseline) and tabular Q-learning (the chapter 6 baseline).
+"""Baseline agents for mo-lcs-envs: the classifier systems XCS, MOXCS and ParetoXCS (thesis chapters 2.6.4,
+4 and 3), Pareto Q-learning (the chapter 4 baseline) and tabular Q-learning (the chapter 6 baseline).
 
 The agents see only the Gymnasium API (spaces, ``reset``, ``step``) and the reward dimension; this
 package never imports :mod:`mo_lcs_envs`. Hot loops run compiled with numba when it is installed

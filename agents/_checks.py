@@ -7,6 +7,7 @@ import operator
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 
 
 def check_vector(vector: Any, dim: int, name: str) -> np.ndarray:
@@ -67,3 +68,21 @@ def check_seed(seed: Any) -> int | None:
 def check_reward_dim(reward_dim: Any) -> int:
     """The number of objectives: an int >= 1 (not a bool, a float or a string)."""
     return check_int(reward_dim, "reward_dim", 1)
+
+
+def check_action_space(agent: str, action_space: Any) -> int:
+    """The number of actions of a ``Discrete`` space; anything else is a ``TypeError`` naming it."""
+    if not isinstance(action_space, spaces.Discrete):
+        raise TypeError(
+            f"{agent} needs a Discrete action space, not {type(action_space).__name__} {action_space!r}"
+        )
+    return int(action_space.n)
+
+
+def check_env_spaces(agent: Any, env: Any) -> None:
+    """``learn`` in an env whose spaces are the agent's (else a ``ValueError`` showing both)."""
+    if env.observation_space != agent.observation_space or env.action_space != agent.action_space:
+        raise ValueError(
+            f"the env's spaces ({env.observation_space}, {env.action_space}) differ from the agent's "
+            f"({agent.observation_space}, {agent.action_space})"
+        )

@@ -1,7 +1,8 @@
 """Shared machinery of the tabular agents (Pareto Q-learning, Q-learning).
 
 Observation hashing into dense state indices, Pareto helpers (the non-dominated filter and the exact 2-D
-hypervolume sweep), the epsilon schedule, the learning-curve record and the atomic ``.npz`` persistence.
+hypervolume sweep), the epsilon schedule and the progress bar; the learning curve is
+:class:`agents.History` and the ``.npz`` persistence :mod:`agents._persistence`.
 This module imports only numpy, gymnasium and (optionally) numba: the agents never see an env class.
 
 The numba path is used when numba imports and ``MO_LCS_NO_NUMBA`` is not set to a true value, as for the
@@ -12,7 +13,6 @@ classifier systems; the kernels are plain loops, so without numba the very same 
 from __future__ import annotations
 
 import math
-import os
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -22,20 +22,12 @@ from gymnasium import spaces
 
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec  # noqa: F401  (re-exported)
 from agents.history import History
+from agents.lcs import backend
 
-ENV_VAR = "MO_LCS_NO_NUMBA"
-
-try:  # pragma: no cover - depends on the installation
-    import numba as _numba
-except ImportError:  # pragma: no cover
-    _numba = None
-
-NUMBA_ENABLED = _numba is not None and os.environ.get(ENV_VAR, "").strip().lower() not in {
-    "1",
-    "true",
-    "yes",
-    "on",
-}
+ENV_VAR = backend.ENV_VAR
+# Chosen once at import, from the same switch as the classifier systems (numba installed and
+# ``MO_LCS_NO_NUMBA`` unset); unlike theirs, these kernels are not switched at run time.
+NUMBA_ENABLED = backend.numba_enabled()
 
 
 def jit(function: Callable[..., Any]) -> Callable[..., Any]:
@@ -46,7 +38,7 @@ def jit(function: Callable[..., Any]) -> Callable[..., Any]:
     if not NUMBA_ENABLED:
         function.py_func = function  # type: ignore[attr-defined]
         return function
-    return _numba.njit(cache=True, nogil=True)(function)  # type: ignore[union-attr]
+    return backend.jit(function)
 
 
 def backend_name() -> str:
@@ -55,15 +47,6 @@ def backend_name() -> str:
 
 
 # ------------------------------------------------------------------------------------------ spaces
-def check_action_space(agent: str, action_space: Any) -> int:
-    """The number of actions of a ``Discrete`` space; anything else is a ``TypeError`` naming it."""
-    if not isinstance(action_space, spaces.Discrete):
-        raise TypeError(
-            f"{agent} needs a Discrete action space, not {type(action_space).__name__} {action_space!r}"
-        )
-    return int(action_space.n)
-
-
 class StateIndex:
     """Observations -> dense state indices ``0, 1, 2, ...`` in order of first sight.
 
@@ -165,14 +148,6 @@ class StateIndex:
             self.add(obs)
         if len(self) != len(observations):
             raise ValueError("the saved observations are not distinct")
-
-
-def check_env_spaces(agent: Any, env: Any) -> None:
-    if env.observation_space != agent.observation_space or env.action_space != agent.action_space:
-        raise ValueError(
-            f"the env's spaces ({env.observation_space}, {env.action_space}) differ from the agent's "
-            f"({agent.observation_space}, {agent.action_space})"
-        )
 
 
 # ------------------------------------------------------------------------------------------ schedule

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from agents._checks import check_vector, preference
+from agents._checks import preference
 from agents.config import MOXCSConfig
 from agents.lcs.agent import VectorLCSAgent
 
@@ -133,18 +133,6 @@ class MOXCS(VectorLCSAgent):
         objective (every objective maximised)."""
         _, vectors = self._candidates(obs)
         return non_dominated(vectors)
-
-    def track(self, obs: Any, target: Any) -> int:
-        """The action whose predicted return vector is nearest to ``target`` (Euclidean).
-
-        To follow the policy of a front point ``J`` from the start, call ``track(obs, J)``, step, and
-        continue with ``target = (target - reward) / gamma``.
-        """
-        goal = check_vector(target, self.reward_dim, "target")
-        actions, vectors = self._candidates(obs)
-        if actions.size == 0:
-            return self._env_action(0)
-        return self._env_action(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
 
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
         w = preference(weights, self.reward_dim)

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from agents._checks import check_vector, check_weights, preference
+from agents._checks import check_weights, preference
 from agents.config import SELECTIONS
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
@@ -199,18 +199,6 @@ class ParetoXCS(VectorLCSAgent):
         """``ND(U_a PA(s, a))``: the predicted non-dominated returns in ``obs``, ``(k, reward_dim)``,
         in lexicographic order (every objective maximised)."""
         return non_dominated(self._candidates(obs)[1])
-
-    def track(self, obs: Any, target: Any) -> int:
-        """The action whose ``PA(s, a)`` holds the vector nearest to ``target`` (Euclidean).
-
-        To follow the policy of a front point ``J`` from ``obs``: ``track(obs, J)``, step, and go on with
-        ``target = (target - reward) / gamma``: the next state's set holds that vector exactly when the
-        predictions are exact (eq 3.1)."""
-        goal = check_vector(target, self.reward_dim, "target")
-        actions, vectors = self._candidates(obs)
-        if actions.size == 0:
-            return self._env_action(0)
-        return self._env_action(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])
 
     def front_weights(self, obs: Any, resolution: int = 101) -> list[tuple[np.ndarray, np.ndarray | None]]:
         """§3.2.3's construction: for each vector of ``predict_front(obs)`` a weight vector (from an even

@@ -21,7 +21,15 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
-from agents._checks import check_problems, check_reward_dim, check_seed, check_vector, preference
+from agents._checks import (
+    check_action_space,
+    check_env_spaces,
+    check_problems,
+    check_reward_dim,
+    check_seed,
+    check_vector,
+    preference,
+)
 from agents._tabular import hypervolume_2d, jit, nd_filter
 from agents.history import History
 
@@ -227,7 +235,7 @@ class ParetoQLearning:
         if not isinstance(config, ParetoQLearningConfig):
             raise TypeError(f"config must be a ParetoQLearningConfig, got {type(config).__name__}")
         name = type(self).__name__
-        self.n_actions = tab.check_action_space(name, action_space)
+        self.n_actions = check_action_space(name, action_space)
         self.states = tab.StateIndex(name, observation_space)
         self.reward_dim = check_reward_dim(reward_dim)
         if config.scoring == "hypervolume" and self.reward_dim != 2:
@@ -314,7 +322,7 @@ class ParetoQLearning:
         :class:`~agents.History` of this call.
         """
         n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
-        tab.check_env_spaces(self, env)
+        check_env_spaces(self, env)
         c = self.config
         gamma = c.gamma
         mode = _SCORE_CODE[c.scoring]

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
-from agents._checks import check_problems, check_seed, check_vector
+from agents._checks import check_action_space, check_env_spaces, check_problems, check_seed, check_vector
 from agents._tabular import jit
 from agents.history import History
 
@@ -118,7 +118,7 @@ class QLearning:
         if not isinstance(config, QLearningConfig):
             raise TypeError(f"config must be a QLearningConfig, got {type(config).__name__}")
         name = type(self).__name__
-        self.n_actions = tab.check_action_space(name, action_space)
+        self.n_actions = check_action_space(name, action_space)
         self.states = tab.StateIndex(name, observation_space)
         self.observation_space = observation_space
         self.action_space = action_space
@@ -171,7 +171,7 @@ class QLearning:
         discounted scalarised return of each episode.
         """
         n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
-        tab.check_env_spaces(self, env)
+        check_env_spaces(self, env)
         c = self.config
         history = History()
         if n_problems == 0:

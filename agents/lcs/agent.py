@@ -1,7 +1,8 @@
 """The interface every LCS agent shares (AGENTS-SPEC §1): learn, act, rules, explain, save, load.
 
-``agents.XCS`` and ``agents.MOXCS`` subclass :class:`LCSAgent`, supplying their config class, their
-weight vectors and how ``act`` reads the prediction array. Everything else is here and in the core.
+``agents.XCS`` subclasses :class:`LCSAgent`, ``agents.MOXCS`` and ``agents.ParetoXCS`` its vector-reward
+form :class:`VectorLCSAgent`, supplying their config class, their weight vectors and how ``act`` reads
+the prediction array. Everything else is here and in the core.
 """
 
 from __future__ import annotations
@@ -14,7 +15,14 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from agents._checks import check_problems, check_reward_dim, check_seed
+from agents._checks import (
+    check_action_space,
+    check_env_spaces,
+    check_problems,
+    check_reward_dim,
+    check_seed,
+    check_vector,
+)
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
 from agents.history import History
 from agents.lcs.conditions import representation_for
@@ -59,11 +67,7 @@ class LCSAgent:
         p_i = getattr(config, "p_i", 0.0)
         if isinstance(p_i, tuple) and len(p_i) != reward_dim:
             raise ValueError(f"config.p_i has {len(p_i)} values for {reward_dim} objective(s): {p_i!r}")
-        if not isinstance(action_space, spaces.Discrete):
-            raise TypeError(
-                f"{type(self).__name__} needs a Discrete action space, not {type(action_space).__name__} "
-                f"{action_space!r}"
-            )
+        check_action_space(type(self).__name__, action_space)
         self.observation_space = observation_space
         self.action_space = action_space
         self.config = config
@@ -137,11 +141,7 @@ class LCSAgent:
         return float(ret[0]) if self.kind == "xcs" else ret
 
     def _check_env(self, env: Any) -> None:
-        if env.observation_space != self.observation_space or env.action_space != self.action_space:
-            raise ValueError(
-                f"the env's spaces ({env.observation_space}, {env.action_space}) differ from the agent's "
-                f"({self.observation_space}, {self.action_space})"
-            )
+        check_env_spaces(self, env)
         if not self._names_given:
             try:
                 names = env.get_wrapper_attr("action_names")
@@ -338,3 +338,20 @@ class VectorLCSAgent(LCSAgent):
             seed=seed,
             action_names=action_names,
         )
+
+    def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``(actions, vectors)``: every predicted return vector in ``obs`` with the action advocating it."""
+        raise NotImplementedError
+
+    def track(self, obs: Any, target: Any) -> int:
+        """The action whose predicted return vector is nearest to ``target`` (Euclidean).
+
+        To follow the policy of a front point ``J`` from ``obs``: ``track(obs, J)``, step, and go on with
+        ``target = (target - reward) / gamma`` (for ParetoXCS the next state's set holds that vector
+        exactly when the predictions are exact, eq 3.1).
+        """
+        goal = check_vector(target, self.reward_dim, "target")
+        actions, vectors = self._candidates(obs)
+        if actions.size == 0:
+            return self._env_action(0)
+        return self._env_action(actions[int(np.argmin(np.linalg.norm(vectors - goal, axis=1)))])

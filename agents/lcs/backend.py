@@ -1,7 +1,7 @@
 """Choice of the compiled (numba) or pure-numpy path for the hot loops of the classifier-system core.
 
 The numba path is used when numba imports and ``MO_LCS_NO_NUMBA`` is not set to a true value
-(``1``, ``true``, ``yes``). Without numba the numpy path is used and one warning says so. Both paths
+(``1``, ``true``, ``yes``, ``on``). Without numba the numpy path is used and one warning says so. Both paths
 compute every quantity in the same order, so the same seed gives the same learning curve on either.
 :func:`use_numba` switches at run time (the tests compare the two paths in one process).
 """

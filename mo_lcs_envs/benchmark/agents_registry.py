@@ -2,7 +2,7 @@
 
 A factory builds an agent for a made env: ``factory(env, seed, config) -> agent``. The baseline agents of
 the ``agents`` package are listed by name here and looked up lazily (the envs never import ``agents``
-at import time); they become available as their issues land.
+at import time), so an installation without them still runs third-party and ``random`` agents.
 """
 
 from __future__ import annotations

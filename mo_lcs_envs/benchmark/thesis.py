@@ -1,7 +1,7 @@
 """The thesis' experiments as named configs, each citing its section and figure or table.
 
 ``mo-lcs experiments`` lists them; ``mo-lcs reproduce NAME`` runs one (and says which agent is missing
-when its agent has not landed yet). ``thesis`` holds the thesis' own figure for the final table; the
+when the ``agents`` package is not installed). ``thesis`` holds the thesis' own figure for the final table; the
 thesis' absolute THV values use a reference point it does not state, so its THV figures are quoted as
 text and ours are best compared through ``thv_ratio`` = THV / THV*.
 """

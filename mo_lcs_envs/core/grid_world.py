@@ -1,8 +1,9 @@
 """The one grid-world core every map family uses (SPEC §1).
 
-Movement, walls, bounds, start sampling, the N/E/S/W action order, the observation encoders, the
-``[time, treasure]`` reward, rendering and the Pareto helpers live here, once. A family (mazes, Deep Sea
-Treasure, Multi-Maze) only supplies its layout, the value of each final cell and its start rule.
+Movement, walls, bounds, start sampling, the N/E/S/W action order, the ``[time, treasure]`` reward and
+the Pareto helpers live here, once, using the observation encoders of :mod:`mo_lcs_envs.core.observations`
+and the drawing of :mod:`mo_lcs_envs.rendering`. A family (mazes, Deep Sea Treasure, Multi-Maze) only
+supplies its layout, the value of each final cell and its start rule.
 
 Every transition is tabulated when the env is built, so ``step`` is one table lookup: that is what makes
 these envs fast enough to benchmark learning classifier systems over thousands of problems.

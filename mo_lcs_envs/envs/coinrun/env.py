@@ -38,7 +38,6 @@ SYMBOL_CODES: Mapping[str, int] = {
     ch: i
     for i, ch in enumerate((".", "A", "S", "%", "$", "1", "T", "N", "2", "#", "&", "^", "|", "P", "a", "b"))
 }
-MARKER_CHARS = frozenset("TN")
 RGB_VIEW = 64
 
 COIN_REWARD = 1000.0  # thesis §5.2.2: the coin is worth 1000
