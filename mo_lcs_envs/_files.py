@@ -25,9 +25,12 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[
     """A fresh temporary path beside ``path`` (created empty) to write to; on a clean exit it replaces
     ``path``, on an error it is removed. ``suffix`` keeps a format-picking extension (ffmpeg, savefig)."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
     temporary = target.with_name(f".{target.name}.{secrets.token_hex(6)}{suffix}")
-    os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, FILE_MODE))
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, FILE_MODE))
+    except OSError as error:  # name the user's path, not the hidden temporary one
+        raise type(error)(error.errno, f"cannot write {target}: {error.strerror}") from None
     try:
         yield temporary
         os.replace(temporary, target)

@@ -594,3 +594,14 @@ def test_momaland_style_module_api(module):
     assert aec.metadata["is_parallelizable"] and aec.metadata["name"] == module.__name__.rsplit(".", 1)[1]
     with pytest.raises(AttributeError, match="before reset"):
         aec.agents
+
+
+def test_the_aec_form_has_max_cycles_and_float32_overflowing_values_are_refused():
+    from mo_lcs_envs.marl import deep_sea_treasure_v0, multi_maze_v0
+
+    assert deep_sea_treasure_v0.env(max_cycles=7).max_cycles == 7
+    assert multi_maze_v0.env().max_cycles == multi_maze_v0.parallel_env().max_cycles
+    with pytest.raises(ValueError, match="float32"):
+        deep_sea_treasure_v0.parallel_env(treasures=[1.0] * 9 + [1e39])
+    with pytest.raises(ValueError, match="float32"):
+        multi_maze_v0.parallel_env(final_rewards=(20, 1e39))

@@ -381,3 +381,17 @@ def test_registered_time_limit() -> None:
     assert len(trace) == MAX_EPISODE_STEPS
     assert trace[-1][3] and not trace[-1][2]
     env.close()
+
+
+def test_stepping_after_the_goal_needs_a_reset() -> None:
+    from gymnasium.error import ResetNeeded
+
+    env = gym.make("MOMountainCarZeroThrottle-v0")
+    env.reset(seed=0)
+    env.unwrapped.state = np.array([0.49, 0.07])  # one push from the flag
+    *_, terminated, _, _ = env.step(2)
+    assert terminated
+    with pytest.raises(ResetNeeded):
+        env.step(1)
+    env.reset(seed=1)
+    env.step(1)

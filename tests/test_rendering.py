@@ -7,6 +7,7 @@ import os
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -460,3 +461,36 @@ def test_missing_pillow_message(monkeypatch: pytest.MonkeyPatch, tmp_path: Path)
     monkeypatch.setitem(sys.modules, "PIL", None)
     with pytest.raises(ImportError, match=r'pip install "mo-lcs-envs\[media\]"'):
         save_png(np.zeros((4, 4, 3), dtype=np.uint8), tmp_path / "x.png")
+
+
+def test_save_mp4_refuses_what_it_cannot_encode_and_keeps_the_old_file(tmp_path, monkeypatch) -> None:
+    from mo_lcs_envs.rendering import mp4_available, save_mp4
+
+    if not mp4_available():
+        pytest.skip("no MP4 encoder (the video extra)")
+    import imageio.v2 as imageio
+
+    frame = np.zeros((16, 16, 3), dtype=np.uint8)
+    good = save_mp4([frame] * 3, tmp_path / "x.mp4", fps=5)
+    size = good.stat().st_size
+    assert size > 0
+    for frames, fps, match in (
+        ([np.zeros((0, 0, 3), np.uint8)], 5, "H, W > 0"),
+        ([np.zeros((11, 13, 3), np.uint8)], 5, "even sides"),
+        ([frame], 10**12, "fps"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            save_mp4(frames, tmp_path / "x.mp4", fps=fps)
+    monkeypatch.setattr(imageio, "mimwrite", lambda *args, **kwargs: None)  # an encoder failing silently
+    with pytest.raises(OSError, match="wrote nothing"):
+        save_mp4([frame] * 3, tmp_path / "x.mp4", fps=5)
+    assert (tmp_path / "x.mp4").stat().st_size == size
+    assert not list(tmp_path.glob(".*"))
+
+
+def test_a_path_that_cannot_be_written_is_named_in_the_error(tmp_path) -> None:
+    from mo_lcs_envs.rendering import save_png
+
+    (tmp_path / "file").write_text("not a folder")
+    with pytest.raises(OSError, match=re.escape(f"cannot write {tmp_path / 'file' / 'x.png'}")):
+        save_png(np.zeros((4, 4, 3), dtype=np.uint8), tmp_path / "file" / "x.png")

@@ -22,9 +22,9 @@ from gymnasium.error import ResetNeeded
 
 from mo_lcs_envs.core import observations
 from mo_lcs_envs.core.cells import SYMBOL_CODES, Cell
-from mo_lcs_envs.core.pareto import check_gamma, convex_coverage_set, front_from_distances
+from mo_lcs_envs.core.pareto import check_gamma, convex_coverage_set, discounted_steps, front_from_distances
 from mo_lcs_envs.core.time_limit import TimeLimited
-from mo_lcs_envs.core.validation import check_action, check_cell
+from mo_lcs_envs.core.validation import check_action, check_cell, check_render_mode
 
 Position = tuple[int, int]
 
@@ -63,8 +63,9 @@ def check_values(values: Sequence[float], expected: int, name: str) -> tuple[flo
         floats = tuple(float(v) for v in values)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must contain numbers, got {tuple(values)!r}") from None
-    if not all(np.isfinite(v) and v > 0 for v in floats):
-        raise ValueError(f"{name} must be finite and positive, got {floats!r}")
+    # finite in float32 too: the rewards and reward_space are float32 (1e39 would be inf there)
+    if not all(np.isfinite(v) and np.isfinite(np.float32(v)) and v > 0 for v in floats):
+        raise ValueError(f"{name} must be finite (in float32) and positive, got {floats!r}")
     return floats
 
 
@@ -96,10 +97,7 @@ class GridWorld(TimeLimited, gym.Env):
     ) -> None:
         self._layout = check_layout(layout)
         self._obs_mode = observations.check_obs_mode(obs_mode)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
+        check_render_mode(render_mode, self.metadata)
         self.render_mode = render_mode
         self.n_rows, self.n_cols = len(self._layout), len(self._layout[0])
 
@@ -239,7 +237,7 @@ class GridWorld(TimeLimited, gym.Env):
         """
         gamma = check_gamma(gamma)
         limit = self.max_episode_steps
-        worst_time = -float(limit) if gamma == 1.0 else -(1.0 - gamma**limit) / (1.0 - gamma)
+        worst_time = -discounted_steps(limit, gamma)
         return np.array([worst_time, 0.0])
 
     # ------------------------------------------------------------------ Gymnasium API

@@ -111,15 +111,19 @@ def _ccs_mask_lp(points: np.ndarray, atol: float) -> np.ndarray:
     return mask
 
 
+def discounted_steps(steps: int, gamma: float) -> float:
+    """``sum_{t < steps} gamma^t``: the discounted count of ``steps`` steps (``steps`` when ``gamma = 1``),
+    so ``-discounted_steps(d, gamma)`` is the time objective of a ``d``-step path."""
+    return float(steps) if gamma == 1.0 else (1.0 - gamma**steps) / (1.0 - gamma)
+
+
 def discounted_return(steps: int, value: float, gamma: float) -> tuple[float, float]:
     """The ``[time, treasure]`` return of a path of ``steps`` steps ending in a final cell of ``value``.
 
     SPEC section 1: ``[-(1 - gamma**d) / (1 - gamma), value * gamma**(d - 1)]``, ``[-d, value]`` for
     ``gamma = 1``.
     """
-    if gamma == 1.0:
-        return -float(steps), float(value)
-    return -(1.0 - gamma**steps) / (1.0 - gamma), float(value) * gamma ** (steps - 1)
+    return -discounted_steps(steps, gamma), float(value) * gamma ** (steps - 1)
 
 
 def check_gamma(gamma: float) -> float:

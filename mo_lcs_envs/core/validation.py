@@ -1,4 +1,5 @@
-"""Input checks every env shares: a discrete action and a ``(row, col)`` cell, with clear errors.
+"""Input checks every env shares: a discrete action, a ``(row, col)`` cell and the render mode, with clear
+errors.
 
 An action outside the space raises ``gymnasium.error.InvalidAction`` (never ``assert``, which
 ``python -O`` strips); a bad cell raises ``ValueError`` naming the argument.
@@ -41,3 +42,12 @@ def check_cell(cell: Any, shape: tuple[int, int], name: str, what: str = "map") 
     if not (0 <= r < rows and 0 <= c < cols):
         raise ValueError(f"{name} {(r, c)} is outside the {rows}x{cols} {what}")
     return (r, c)
+
+
+def check_render_mode(render_mode: Any, metadata: dict[str, Any]) -> str | None:
+    """``render_mode`` if it is None or one of ``metadata["render_modes"]``, else a ``ValueError``."""
+    if render_mode is not None and render_mode not in metadata["render_modes"]:
+        raise ValueError(
+            f"render_mode must be None or one of {metadata['render_modes']}, got {render_mode!r}"
+        )
+    return render_mode

@@ -14,7 +14,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.spaces import Box
 from numpy.typing import NDArray
 
-from mo_lcs_envs.core.validation import check_action
+from mo_lcs_envs.core.validation import check_action, check_render_mode
 
 __all__ = ["MOMountainCarZeroThrottle"]
 
@@ -123,10 +123,7 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
     reward_dim: int
 
     def __init__(self, render_mode: str | None = None, goal_velocity: float = 0) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
+        check_render_mode(render_mode, self.metadata)
         if (
             isinstance(goal_velocity, bool)
             or not isinstance(goal_velocity, numbers.Real)
@@ -139,6 +136,7 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
         self.surf = None
         # Gymnasium sets `state` only in reset(); None lets step() report a missing reset clearly.
         self.state = None
+        self._terminated = False  # the goal was reached: stepping on needs a reset, as in every env here
         self.reward_dim = 2
         self.reward_space = Box(
             low=np.array([TIME_PENALTY, THROTTLE_PENALTY], dtype=np.float32),
@@ -157,7 +155,10 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
         value = self._validated_action(action)
         if self.state is None:
             raise ResetNeeded(f"call reset() before step() on {type(self).__name__}")
+        if self._terminated:
+            raise ResetNeeded(f"the episode of {type(self).__name__} ended at the goal: call reset()")
         obs, _scalar_reward, terminated, truncated, info = super().step(value)
+        self._terminated = bool(terminated)
         # The time component stays -1 on the goal step (the thesis counts every step to the goal).
         reward = np.array(
             [TIME_PENALTY, 0.0 if value == ZERO_THROTTLE else THROTTLE_PENALTY],
@@ -169,6 +170,7 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Reset as Gymnasium's Mountain Car does (position uniform in [-0.6, -0.4], velocity 0)."""
+        self._terminated = False
         return super().reset(seed=seed, options=options)
 
     def __getstate__(self) -> dict[str, Any]:

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from mo_lcs_envs.core.pareto import SearchBudgetExceeded, as_points, non_dominated
+from mo_lcs_envs.core.pareto import SearchBudgetExceeded, as_points, discounted_steps, non_dominated
 from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
@@ -164,7 +164,7 @@ def reference_point(env: gym.Env, gamma: float = 1.0) -> np.ndarray:
     if hasattr(base, "hv_reference_point"):
         return np.asarray(base.hv_reference_point(gamma), dtype=np.float64)
     limit = _max_steps(env)
-    horizon = float(limit) if gamma == 1.0 else (1.0 - gamma**limit) / (1.0 - gamma)
+    horizon = discounted_steps(limit, gamma)
     return np.minimum(0.0, np.asarray(base.reward_space.low, dtype=np.float64)) * horizon
 
 

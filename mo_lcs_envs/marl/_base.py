@@ -19,7 +19,7 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv
 
 from mo_lcs_envs.core.grid_world import COMPASS_MOVES, COMPASS_NAMES, GridWorld
-from mo_lcs_envs.core.validation import check_action
+from mo_lcs_envs.core.validation import check_action, check_render_mode
 
 Position = tuple[int, int]
 
@@ -89,10 +89,7 @@ class GridParallelEnv(ParallelEnv):
     ) -> None:
         if isinstance(max_cycles, bool) or not isinstance(max_cycles, int | np.integer) or max_cycles < 1:
             raise ValueError(f"max_cycles must be a positive int, got {max_cycles!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
+        check_render_mode(render_mode, self.metadata)
         self.tables = tables
         self.render_mode = render_mode
         self.max_cycles = int(max_cycles)

@@ -35,6 +35,11 @@ class MOParallelToAECWrapper(parallel_to_aec_wrapper):
     def reward_spaces(self) -> dict[Any, Any]:
         return self.env.reward_spaces  # type: ignore[attr-defined]
 
+    @property
+    def max_cycles(self) -> int:
+        """The parallel env's step limit (docs/marl.md lists it on either form)."""
+        return self.env.max_cycles  # type: ignore[attr-defined]
+
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> None:
         super().reset(seed=seed, options=options)
         self.rewards = {agent: self._zeros[agent].copy() for agent in self.agents}

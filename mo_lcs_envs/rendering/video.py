@@ -1,6 +1,7 @@
-"""Writing rendered frames to disk: animated GIFs of rollouts and single PNG snapshots.
+"""Writing rendered frames to disk: animated GIFs and MP4s of rollouts and single PNG snapshots.
 
-Pillow is an optional dependency (the ``media`` extra) and is imported only when a file is written.
+Pillow (the ``media`` extra) and imageio-ffmpeg (the ``video`` extra) are optional and imported only
+when a file is written.
 Files are written atomically: to a temporary file in the target directory, then ``os.replace``d onto
 the target, so a reader (a docs build, a browser) never sees a half-written image.
 """
@@ -16,10 +17,11 @@ import numpy as np
 
 from mo_lcs_envs._files import atomic_path, write_atomically
 
-__all__ = ["save_gif", "save_png"]
+__all__ = ["mp4_available", "save_gif", "save_mp4", "save_png"]
 
 # GIF frame delays are stored in hundredths of a second, so faster rates cannot be represented.
 MAX_GIF_FPS = 100
+MAX_MP4_FPS = 1000  # far above any display rate; an absurd rate makes ffmpeg fail
 
 
 def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: int) -> Path:
@@ -53,18 +55,27 @@ def mp4_available() -> bool:
 
 
 def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: int) -> Path:
-    """Writes ``frames`` as an H.264 MP4 (imageio + imageio-ffmpeg, the ``video`` extra), atomically."""
-    if isinstance(fps, bool) or not isinstance(fps, int) or fps <= 0:
-        raise ValueError(f"fps must be a positive int, got {fps!r}")
+    """Writes ``frames`` as an H.264 MP4 (imageio + imageio-ffmpeg, the ``video`` extra), atomically.
+
+    The frames' sides must be even (yuv420p, what players expect, needs them; every frame this package
+    renders has them). An encoder that fails without saying so is an ``OSError``, and the file that was
+    there is kept.
+    """
+    if isinstance(fps, bool) or not isinstance(fps, int) or not 0 < fps <= MAX_MP4_FPS:
+        raise ValueError(f"fps must be an int in 1..{MAX_MP4_FPS}, got {fps!r}")
     arrays = _validate_frames(frames)
+    height, width = arrays[0].shape[:2]
+    if height % 2 or width % 2:
+        raise ValueError(f"MP4 frames need even sides (yuv420p), got {height}x{width}")
     if not mp4_available():
         raise ImportError('Writing MP4 files needs imageio-ffmpeg: pip install "mo-lcs-envs[video]"')
     import imageio.v2 as imageio
 
     # ffmpeg picks the container from the suffix, so the temporary file keeps ".mp4"
     with atomic_path(path, suffix=".tmp.mp4") as temporary:
-        # yuv420p (what players expect) needs even sides; every frame of this package has them
-        imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)  # pyright: ignore
+        imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)  # pyright: ignore[reportArgumentType]  (imageio's stub types the frames as one array)
+        if temporary.stat().st_size == 0:  # imageio does not always raise when ffmpeg fails
+            raise OSError(f"the MP4 encoder wrote nothing for {path}; the old file, if any, is kept")
     return Path(path)
 
 
@@ -80,9 +91,9 @@ def _validate_frames(frames: Sequence[np.ndarray]) -> list[np.ndarray]:
     if not arrays:
         raise ValueError("frames must not be empty")
     for index, array in enumerate(arrays):
-        if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] != 3:
+        if array.dtype != np.uint8 or array.ndim != 3 or array.shape[2] != 3 or 0 in array.shape:
             raise ValueError(
-                f"frame {index} must be a uint8 array of shape (H, W, 3), "
+                f"frame {index} must be a uint8 array of shape (H, W, 3) with H, W > 0, "
                 f"got dtype {array.dtype} and shape {array.shape}"
             )
     shapes = {array.shape for array in arrays}

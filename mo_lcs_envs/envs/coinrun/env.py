@@ -17,9 +17,9 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS
-from mo_lcs_envs.core.pareto import SearchBudgetExceeded, check_gamma, non_dominated
+from mo_lcs_envs.core.pareto import SearchBudgetExceeded, check_gamma, discounted_steps, non_dominated
 from mo_lcs_envs.core.time_limit import TimeLimited
-from mo_lcs_envs.core.validation import check_action, check_cell
+from mo_lcs_envs.core.validation import check_action, check_cell, check_render_mode
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.maps.coinrun_levels import LEVELS
 
@@ -129,10 +129,7 @@ class CoinRunBase(TimeLimited, gym.Env):
             raise ValueError(f"jump_noise must be one of {eng.JUMP_NOISE}, got {jump_noise!r}")
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {obs_mode!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
+        check_render_mode(render_mode, self.metadata)
         self.sub_actions = self._checked_sub_actions(sub_actions)
         if (
             isinstance(max_engine_steps, bool)
@@ -550,7 +547,7 @@ class CoinRunBase(TimeLimited, gym.Env):
             if "dead" in outcome:
                 continue
             d = len(path)
-            time = -float(d) if gamma == 1.0 else -(1.0 - gamma**d) / (1.0 - gamma)
+            time = -discounted_steps(d, gamma)
             points.append([value(outcome) * (1.0 if self.task == "multi_coin" else gamma ** (d - 1)), time])
         return non_dominated(points)
 
