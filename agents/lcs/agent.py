@@ -15,14 +15,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from agents._checks import (
-    check_action_space,
-    check_env_spaces,
-    check_problems,
-    check_reward_dim,
-    check_seed,
-    check_vector,
-)
+from agents import _checks as checks
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
 from agents.history import History
 from agents.lcs.conditions import representation_for
@@ -67,12 +60,12 @@ class LCSAgent:
         p_i = getattr(config, "p_i", 0.0)
         if isinstance(p_i, tuple) and len(p_i) != reward_dim:
             raise ValueError(f"config.p_i has {len(p_i)} values for {reward_dim} objective(s): {p_i!r}")
-        check_action_space(type(self).__name__, action_space)
+        checks.check_action_space(type(self).__name__, action_space)
         self.observation_space = observation_space
         self.action_space = action_space
         self.config = config
         self.reward_dim = int(reward_dim)
-        self.seed = check_seed(seed)
+        self.seed = checks.check_seed(seed)
         self.action_names = action_names_of(action_space, action_names)
         self._names_given = action_names is not None
         self.rng = np.random.default_rng(seed)
@@ -108,7 +101,7 @@ class LCSAgent:
         of the agent fixes the whole run. ``callback(agent, problem, history)`` is called after every
         problem; returning ``False`` stops learning. ``progress`` prints a progress bar to stderr.
         """
-        n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
+        n_problems = checks.check_problems(n_problems)  # before any draw: a refused call changes nothing
         self._check_env(env)
         history = History()
         if n_problems == 0:
@@ -141,7 +134,7 @@ class LCSAgent:
         return float(ret[0]) if self.kind == "xcs" else ret
 
     def _check_env(self, env: Any) -> None:
-        check_env_spaces(self, env)
+        checks.check_env_spaces(self, env)
         if not self._names_given:
             try:
                 names = env.get_wrapper_attr("action_names")
@@ -333,7 +326,7 @@ class VectorLCSAgent(LCSAgent):
         super().__init__(
             observation_space,
             action_space,
-            reward_dim=check_reward_dim(reward_dim),
+            reward_dim=checks.check_reward_dim(reward_dim),
             config=config,
             seed=seed,
             action_names=action_names,
@@ -350,7 +343,7 @@ class VectorLCSAgent(LCSAgent):
         ``target = (target - reward) / gamma`` (for ParetoXCS the next state's set holds that vector
         exactly when the predictions are exact, eq 3.1).
         """
-        goal = check_vector(target, self.reward_dim, "target")
+        goal = checks.check_vector(target, self.reward_dim, "target")
         actions, vectors = self._candidates(obs)
         if actions.size == 0:
             return self._env_action(0)
