@@ -167,7 +167,7 @@ def run_seed(
     env, config = make_learning_env(experiment)
     eval_env = experiment.make_env(evaluation=True)
     reward_dim = getattr(eval_env.unwrapped, "reward_dim", 1)
-    weights = check_weights(experiment.weights, reward_dim) if reward_dim > 1 else np.ones((1, 1))
+    weights = check_weights(experiment.weights, reward_dim)  # a scalar env: its one weight [[1.0]]
     agent = agents_registry.make_agent(experiment.agent, env, seed, config)
     env.reset(seed=seed)
     can_learn = callable(getattr(agent, "learn", None))

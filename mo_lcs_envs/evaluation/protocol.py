@@ -224,7 +224,7 @@ def thv(
     """THV (thesis eqs 3.7-3.8): the sum over open cells of the hypervolume of the agent's returns."""
     env = as_env(env)
     _require_cells(env, "thv")
-    return evaluate(agent, env, weights, gamma)["thv"]
+    return _evaluate(agent, env, weights, gamma)["thv"]
 
 
 def op_rate(
@@ -233,7 +233,7 @@ def op_rate(
     """%OP (thesis §3.3.2) as ``(mean over weights, per-weight array)``, as fractions in [0, 1]."""
     env = as_env(env)
     _require_cells(env, "op_rate")
-    result = evaluate(agent, env, weights, gamma)
+    result = _evaluate(agent, env, weights, gamma)
     return result["op"], np.asarray(result["op_per_weight"])
 
 
@@ -313,7 +313,11 @@ def evaluate(
     (``steps_per_weight``, ``returns_per_weight`` undiscounted, and ``coins_per_weight`` when the env
     reports ``coins_collected``, ``zero_throttle_per_weight`` for Mountain Car).
     """
-    env = as_env(env)
+    return _evaluate(agent, as_env(env), weights, gamma)
+
+
+def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[str, Any]:
+    """:func:`evaluate` on ``env`` itself (already the evaluation copy)."""
     base = env.unwrapped
     w = check_weights(weights, base.reward_dim)
     if not _has_cells(env):
