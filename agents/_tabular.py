@@ -13,7 +13,6 @@ classifier systems; the kernels are plain loops, so without numba the very same 
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -21,7 +20,6 @@ import numpy as np
 from gymnasium import spaces
 
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec  # noqa: F401  (re-exported)
-from agents.history import History
 from agents.lcs import backend
 
 ENV_VAR = backend.ENV_VAR
@@ -159,16 +157,6 @@ def linear_epsilon(start: float, final: float, decay_steps: int, t: int) -> floa
 
 
 # ------------------------------------------------------------------------------------------ history
-def progress_bar(done: int, total: int, history: History) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    sys.stderr.write(
-        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, "
-        f"last {history.steps[-1]} steps, epsilon {history.epsilon[-1]:.3f}"
-    )
-    sys.stderr.flush()
-
-
 # ------------------------------------------------------------------------------------------ configs
 def epsilon_rules(config: Any) -> list[tuple[str, bool]]:
     """The range rules of the shared linear epsilon schedule (`epsilon`, `epsilon_final`, decay steps)."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,3 +37,16 @@ class History:
 
     def __len__(self) -> int:
         return len(self.steps)
+
+
+def progress_bar(done: int, total: int, history: History) -> None:
+    """One line on stderr, redrawn in place: problems done, the last problem's steps (its exploit
+    problem's when there is one) and the exploration rate when the agent records it."""
+    width = 30
+    filled = int(width * done / max(total, 1))
+    last = history.exploit_steps[-1] if history.exploit_steps else history.steps[-1]
+    epsilon = f", epsilon {history.epsilon[-1]:.3f}" if history.epsilon else ""
+    sys.stderr.write(
+        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {last} steps{epsilon}"
+    )
+    sys.stderr.flush()

@@ -16,6 +16,7 @@ import numpy as np
 from agents._checks import preference
 from agents.config import MOXCSConfig
 from agents.lcs.agent import VectorLCSAgent
+from agents.lcs.pareto_sets import non_dominated
 
 __all__ = ["MOXCS", "evenly_spread_weights", "neighbourhoods"]
 
@@ -137,16 +138,3 @@ class MOXCS(VectorLCSAgent):
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
         w = preference(weights, self.reward_dim)
         return self.act(obs, w), f"best predicted return for weights {np.round(w, 4).tolist()}"
-
-
-def non_dominated(points: np.ndarray) -> np.ndarray:
-    """The distinct non-dominated rows of ``points`` (maximisation), sorted by the first column."""
-    if len(points) == 0:
-        return np.zeros((0, points.shape[1] if points.ndim == 2 else 0))
-    pts = np.unique(points, axis=0)
-    keep = []
-    for i, p in enumerate(pts):
-        dominated = np.any(np.all(pts >= p, axis=1) & np.any(pts > p, axis=1))
-        if not dominated:
-            keep.append(i)
-    return pts[keep]

@@ -31,7 +31,7 @@ from agents._checks import (
     preference,
 )
 from agents._tabular import hypervolume_2d, jit, nd_filter
-from agents.history import History
+from agents.history import History, progress_bar
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
 
@@ -378,7 +378,7 @@ class ParetoQLearning:
             history.returns.append(ret)
             history.epsilon.append(self.epsilon())
             if progress:
-                tab.progress_bar(problem + 1, int(n_problems), history)
+                progress_bar(problem + 1, int(n_problems), history)
             if callback is not None and callback(self, problem, history) is False:
                 break
         if progress:

@@ -18,7 +18,7 @@ import numpy as np
 from agents import _tabular as tab
 from agents._checks import check_action_space, check_env_spaces, check_problems, check_seed, check_vector
 from agents._tabular import jit
-from agents.history import History
+from agents.history import History, progress_bar
 
 __all__ = ["QLearning", "QLearningConfig"]
 
@@ -206,7 +206,7 @@ class QLearning:
             history.returns.append(ret)
             history.epsilon.append(self.epsilon())
             if progress:
-                tab.progress_bar(problem + 1, int(n_problems), history)
+                progress_bar(problem + 1, int(n_problems), history)
             if callback is not None and callback(self, problem, history) is False:
                 break
         if progress:

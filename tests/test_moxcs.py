@@ -9,7 +9,8 @@ from gymnasium import spaces
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, MOXCSConfig
-from agents.moxcs import evenly_spread_weights, neighbourhoods, non_dominated
+from agents.lcs.pareto_sets import non_dominated
+from agents.moxcs import evenly_spread_weights, neighbourhoods
 from mo_lcs_envs.evaluation import op_rate
 
 

@@ -17,7 +17,7 @@ from gymnasium import spaces
 
 from agents import _checks as checks
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
-from agents.history import History
+from agents.history import History, progress_bar
 from agents.lcs.conditions import representation_for
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.population import FIELDS
@@ -122,7 +122,7 @@ class LCSAgent:
                 history.exploit_weight.append(test_weight)
             history.population.append(self.core.pop.macro_size())
             if progress:
-                _progress(problem + 1, int(n_problems), history)
+                progress_bar(problem + 1, int(n_problems), history)
             if callback is not None and callback(self, problem, history) is False:
                 break
         if progress:
@@ -301,14 +301,6 @@ def _backend_name() -> str:
     from agents.lcs import backend
 
     return backend.name()
-
-
-def _progress(done: int, total: int, history: History) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    last = history.exploit_steps[-1] if history.exploit_steps else history.steps[-1]
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {last} steps")
-    sys.stderr.flush()
 
 
 class VectorLCSAgent(LCSAgent):
