@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import operator
 from typing import Any, ClassVar
+
+from mo_lcs_envs.core.validation import check_positive_int
 
 
 class TimeLimited:
@@ -26,10 +27,4 @@ class TimeLimited:
 
     @max_episode_steps.setter
     def max_episode_steps(self, value: int) -> None:
-        try:
-            limit = operator.index(value)
-        except TypeError:
-            raise ValueError(f"max_episode_steps must be a positive int, got {value!r}") from None
-        if limit < 1 or isinstance(value, bool):
-            raise ValueError(f"max_episode_steps must be a positive int, got {value!r}")
-        self._time_limit = limit
+        self._time_limit = check_positive_int(value, "max_episode_steps")

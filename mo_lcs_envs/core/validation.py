@@ -1,5 +1,5 @@
-"""Input checks every env shares: a discrete action, a ``(row, col)`` cell and the render mode, with clear
-errors.
+"""Input checks every env shares: a discrete action, a ``(row, col)`` cell, the render mode and positive
+counts, with clear errors.
 
 An action outside the space raises ``gymnasium.error.InvalidAction`` (never ``assert``, which
 ``python -O`` strips); a bad cell raises ``ValueError`` naming the argument.
@@ -51,3 +51,10 @@ def check_render_mode(render_mode: Any, metadata: dict[str, Any]) -> str | None:
             f"render_mode must be None or one of {metadata['render_modes']}, got {render_mode!r}"
         )
     return render_mode
+
+
+def check_positive_int(value: Any, name: str) -> int:
+    """``value`` as a Python int >= 1 (a numpy integer too; a bool, a float or a string is refused)."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{name} must be a positive int, got {value!r}")
+    return int(value)

@@ -19,7 +19,7 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv
 
 from mo_lcs_envs.core.grid_world import COMPASS_MOVES, COMPASS_NAMES, GridWorld
-from mo_lcs_envs.core.validation import check_action, check_render_mode
+from mo_lcs_envs.core.validation import check_action, check_positive_int, check_render_mode
 
 Position = tuple[int, int]
 
@@ -87,8 +87,7 @@ class GridParallelEnv(ParallelEnv):
         max_cycles: int,
         render_mode: str | None,
     ) -> None:
-        if isinstance(max_cycles, bool) or not isinstance(max_cycles, int | np.integer) or max_cycles < 1:
-            raise ValueError(f"max_cycles must be a positive int, got {max_cycles!r}")
+        check_positive_int(max_cycles, "max_cycles")
         check_render_mode(render_mode, self.metadata)
         self.tables = tables
         self.render_mode = render_mode

@@ -19,7 +19,7 @@ from gymnasium.error import ResetNeeded
 from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS
 from mo_lcs_envs.core.pareto import SearchBudgetExceeded, check_gamma, discounted_steps, non_dominated
 from mo_lcs_envs.core.time_limit import TimeLimited
-from mo_lcs_envs.core.validation import check_action, check_cell, check_render_mode
+from mo_lcs_envs.core.validation import check_action, check_cell, check_positive_int, check_render_mode
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.maps.coinrun_levels import LEVELS
 
@@ -131,12 +131,7 @@ class CoinRunBase(TimeLimited, gym.Env):
             raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {obs_mode!r}")
         check_render_mode(render_mode, self.metadata)
         self.sub_actions = self._checked_sub_actions(sub_actions)
-        if (
-            isinstance(max_engine_steps, bool)
-            or not isinstance(max_engine_steps, (int, np.integer))
-            or max_engine_steps < 1
-        ):
-            raise ValueError(f"max_engine_steps must be a positive int, got {max_engine_steps!r}")
+        check_positive_int(max_engine_steps, "max_engine_steps")
         self.max_engine_steps = int(max_engine_steps)
         if not isinstance(markers, (bool, np.bool_)):
             raise ValueError(f"markers must be True or False, got {markers!r}")
@@ -407,8 +402,7 @@ class CoinRunBase(TimeLimited, gym.Env):
         incomplete, and the exact float32 states of a level whose goal is far (or unreachable) can number
         in the tens of millions.
         """
-        if not (isinstance(max_states, int | np.integer) and max_states >= 1):
-            raise ValueError(f"max_states must be a positive int, got {max_states!r}")
+        check_positive_int(max_states, "max_states")
         saved = self.engine.get_state()
         try:
             found = self._search(start, horizon, stop, int(max_states))
