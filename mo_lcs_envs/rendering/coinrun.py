@@ -10,13 +10,13 @@ and the window.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from mo_lcs_envs.envs.coinrun import engine as eng
+from mo_lcs_envs.rendering.grid import import_pygame
 
 __all__ = ["CoinRunRenderer"]
 
@@ -45,13 +45,6 @@ MARKER_BADGE_COLOUR: RGB = (46, 52, 64)
 MARKER_TEXT_COLOUR: RGB = (236, 239, 244)
 MARKER_BADGE_FRACTION = 0.55  # badge side, as a fraction of the cell, in the cell's top-left corner
 VIEW_PAD = VIEW_SIZE // VIEW_CELL_SIZE  # wall cells drawn around the level for the agent view
-
-
-def _import_pygame() -> Any:
-    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-    import pygame
-
-    return pygame
 
 
 def _disc(size: int, radius: float, colour: RGB, edge: RGB) -> tuple[np.ndarray, np.ndarray]:
@@ -180,7 +173,7 @@ class CoinRunRenderer:
 
     def human(self, engine: eng.CoinRunEngine, fps: int) -> None:
         frame = self.rgb_array(engine)
-        pygame = _import_pygame()
+        pygame = import_pygame()
         scale = 3
         if self._window is None or not pygame.display.get_init() or pygame.display.get_surface() is None:
             pygame.display.init()
@@ -196,7 +189,7 @@ class CoinRunRenderer:
     def close(self) -> None:
         if self._window is None:
             return
-        _import_pygame().display.quit()
+        import_pygame().display.quit()
         self._window = None
         self._clock = None
 
@@ -320,7 +313,7 @@ class CoinRunRenderer:
 
     def _letters(self, badge: int) -> dict[str, np.ndarray]:
         """Boolean masks of the marker letters in a ``badge`` square (pygame's default font)."""
-        pygame = _import_pygame()
+        pygame = import_pygame()
         pygame.font.init()
         font = pygame.font.Font(None, max(8, round(badge * 1.2)))
         out = {}

@@ -21,17 +21,16 @@ from typing import Any
 
 import numpy as np
 
+from mo_lcs_envs.core.cells import Cell
+
 __all__ = ["GridRenderer"]
 
 RGB = tuple[int, int, int]
 
-# --- Layout characters (SPEC §2 legend) ---------------------------------------------------------
-OPEN = "."
-WALL = "T"
-MARKER = "N"
-ROCK = "#"
-FINAL_CHARS = frozenset("FGH")
-LAYOUT_CHARS = frozenset({OPEN, WALL, MARKER, ROCK}) | FINAL_CHARS
+# --- Layout characters (SPEC §2 legend): the grid core's, so the two cannot drift apart ------------
+OPEN, WALL, MARKER, ROCK = Cell.OPEN, Cell.WALL, Cell.MARKER, Cell.ROCK
+FINAL_CHARS = frozenset(Cell.FINALS)
+LAYOUT_CHARS = frozenset(Cell.ALL)
 
 # --- Palette: one calm palette for all grid maps (Nord-like tones) ----------------------------------
 OPEN_COLOUR: RGB = (244, 241, 234)
@@ -102,7 +101,8 @@ def format_value(value: float) -> str:
     return f"{mantissa}e{int(exponent)}" if exponent else mantissa
 
 
-def _import_pygame() -> ModuleType:
+def import_pygame() -> ModuleType:
+    """pygame, imported on first use (every renderer here; the envs never import it themselves)."""
     # The banner pygame prints on import would pollute the stdout of scripts using ansi/rgb renders.
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     import pygame
@@ -186,7 +186,7 @@ class GridRenderer:
         if isinstance(fps, bool) or not isinstance(fps, int) or fps <= 0:
             raise ValueError(f"fps must be a positive int, got {fps!r}")
         frame = self.rgb_array(agents)
-        pygame = _import_pygame()
+        pygame = import_pygame()
         # Another renderer's close() may have shut the (process-wide) display down: reopen then.
         if self._window is None or not pygame.display.get_init() or pygame.display.get_surface() is None:
             pygame.display.init()
@@ -214,7 +214,7 @@ class GridRenderer:
         """Closes the window if one was opened; safe to call any number of times."""
         if self._window is None:
             return
-        pygame = _import_pygame()
+        pygame = import_pygame()
         pygame.display.quit()
         self._window = None
         self._clock = None
@@ -239,7 +239,7 @@ class GridRenderer:
 
     # --- drawing, once per renderer ---------------------------------------------------------------
     def _draw_static(self) -> np.ndarray:
-        pygame = _import_pygame()
+        pygame = import_pygame()
         pygame.font.init()
         size = self.cell_size
         surface = pygame.Surface((self.shape[1], self.shape[0]))
