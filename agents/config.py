@@ -132,7 +132,8 @@ class XCSConfig:
     def thesis_mountain_car(cls) -> XCSConfig:
         """Thesis §6.4 (single-objective Mountain Car, 10-bit conditions): P_# = 0.00001, theta_mna = 3,
         theta_GA = 8,000,000, gamma = 0.99, N = 4,000,000, eps_I = p_I = F_I = 0.01, mu = 0.04,
-        theta_del = 25, theta_sub = 20."""
+        theta_del = 25, theta_sub = 20. §6.4 names no exploration rate: p_explr = 0.5, as in the thesis'
+        CoinRun set-up (§5.4.1)."""
         return cls(n=4_000_000, p_hash=0.00001, theta_mna=3, theta_ga=8_000_000, gamma=0.99,
                    epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04, theta_del=25, theta_sub=20,
                    selection="roulette", p_explore=0.5)  # fmt: skip
@@ -140,10 +141,10 @@ class XCSConfig:
     @classmethod
     def thesis_dstc(cls) -> XCSConfig:
         """Thesis §4.5.3 (XCS on the Deep Sea Treasure Corridor, compared with MOXCS): the §4.3 settings
-        chi = 0.8, mu = 0.001, theta_del = 200, theta_sub = 20, no GA subsumption, theta_GA = 500,
-        N = 6000."""
-        return cls(n=6000, chi=0.8, mu=0.001, theta_del=200, theta_sub=20, do_ga_subsumption=False,
-                   theta_ga=500, gamma=0.9, selection="roulette")  # fmt: skip
+        chi = 0.8, mu = 0.001, eps_0 = 0.05, theta_del = 200, theta_sub = 20, no GA subsumption,
+        theta_GA = 500, N = 6000."""
+        return cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
+                   do_ga_subsumption=False, theta_ga=500, gamma=0.9, selection="roulette")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -283,7 +284,8 @@ class MOXCSConfig:
     @classmethod
     def thesis_mountain_car(cls) -> MOXCSConfig:
         """Thesis §6.4/§6.6 (multi-objective Mountain Car, weights [1, 0], [0.5, 0.5], [0, 1]): the
-        §6.4 values with N = 80,000,000 and eps_I = p_I = F_I = 0.01 per objective."""
+        §6.4 values with N = 80,000,000 and eps_I = p_I = F_I = 0.01 per objective. Not in the thesis:
+        p_explr = 0.5 (as for XCS) and T = 2 neighbours (with three weights, each weight and its nearest)."""
         return cls(n=80_000_000, n_weights=3, n_neighbours=2, p_hash=0.00001, theta_mna=3,
                    theta_ga=8_000_000, gamma=0.99, epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04,
                    theta_del=25, theta_sub=20, selection="roulette", p_explore=0.5,
