@@ -118,8 +118,10 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
     ax.scatter(learned[:, 0], learned[:, 1], color="C3", label="learned (one per weight)", zorder=3)
     where = f" from {tuple(last['start'])}" if "start" in last else " from the start"
     ax.set_title(f"{experiment.eval_env_id or experiment.env_id}: learned vs true front{where}")
-    ax.set_xlabel("objective 0 (time)")
-    ax.set_ylabel("objective 1 (treasure)")
+    # every grid world's reward is [time, treasure] (SPEC §1); the other families order theirs otherwise
+    grid = hasattr(base, "open_cells")
+    ax.set_xlabel("objective 0 (time)" if grid else "objective 0")
+    ax.set_ylabel("objective 1 (treasure)" if grid else "objective 1")
     ax.legend()
     ax.grid(alpha=0.3)
     env.close()
