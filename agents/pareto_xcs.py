@@ -282,6 +282,7 @@ class ParetoXCS(VectorLCSAgent):
             action=action,
             note=f"{how}; PA(s, a) sets: " + "; ".join(lines),
             array_label="per action, the vector of its PA(s, a) set best for the weights, thesis eq 3.6",
+            action_start=self.action_start,
         )
 
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:

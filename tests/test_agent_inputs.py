@@ -251,3 +251,16 @@ def test_save_creates_missing_folders(tmp_path):
     agent = make("MOXCS", spaces.Discrete(5))
     agent.save(tmp_path / "run" / "deeper" / "moxcs.npz")
     assert MOXCS.load(tmp_path / "run" / "deeper" / "moxcs.npz").seed == agent.seed
+
+
+@pytest.mark.parametrize("name", ["XCS", "MOXCS", "ParetoXCS"])
+@pytest.mark.parametrize("start", [1, -1])
+def test_explain_names_the_chosen_action_with_a_start(name, start):
+    actions = spaces.Discrete(2, start=start)
+    env = chain(name, spaces.Discrete(5), int, actions)
+    agent = make(name, env.observation_space, actions)
+    agent.learn(env, 5)
+    explanation = agent.explain(0, np.array([0.5, 0.5])) if name != "XCS" else agent.explain(0)
+    chosen = explanation.action
+    assert chosen in (start, start + 1)
+    assert str(explanation).splitlines()[-1].startswith(f"action: {agent.action_names[chosen - start]}")

@@ -504,3 +504,18 @@ def test_observation_reads_the_coins_left_whatever_earlier_episodes_collected(en
             if terminated or truncated:
                 break
     assert checked > 200
+
+
+def test_a_coin_touched_diagonally_counts_as_reachable():
+    # the engine touches the 2 x 2 cells from the box's corner: the up-right diagonal cell is collected
+    env = CoinRun(["AAAAA", "AAA1A", "A..AA", "AAAAA"], start=(2, 2))
+    env.reset(seed=0)
+    _, reward, terminated, _, _ = env.step(0)
+    assert terminated and reward > 0
+
+
+def test_the_front_cache_follows_a_changed_time_limit():
+    env = gym.make("MOCoinRunStepVsReward-Env1-v0").unwrapped
+    assert len(env.pareto_front(1.0)) == 2  # near coin in 1 decision, far coin in 7
+    env.max_episode_steps = 1
+    np.testing.assert_array_equal(env.pareto_front(1.0), [[30.0, -1.0]])

@@ -210,6 +210,7 @@ class LCSAgent:
             scores=scores,
             action=action,
             note=note,
+            action_start=self.action_start,
         )
 
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:

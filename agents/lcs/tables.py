@@ -84,8 +84,9 @@ class Explanation:
 
     ``prediction_array[w][a]`` is the fitness-weighted prediction (a vector for MOXCS) of action ``a``
     for weight ``w`` (one weight for XCS); ``scores[w][a]`` the scalarised value the greedy choice
-    maximises; ``action`` the chosen action (for the weights asked for, or the internal weight ``w``);
-    ``array_label`` what a ``prediction_array`` entry is (ParetoXCS: the best vector of the set PA(s, a)).
+    maximises; ``action`` the chosen action, numbered as the env's (``action_start`` + its index in
+    ``action_names``; for the weights asked for, or the internal weight ``w``); ``array_label`` what a
+    ``prediction_array`` entry is (ParetoXCS: the best vector of the set PA(s, a)).
     """
 
     observation: str
@@ -97,6 +98,7 @@ class Explanation:
     action: int
     note: str = ""
     array_label: str = "fitness-weighted prediction per action"
+    action_start: int = 0  # ``Discrete.start`` of the action space
 
     def __str__(self) -> str:
         lines = [
@@ -118,5 +120,6 @@ class Explanation:
         lines.append(f"prediction array ({self.array_label}):")
         lines.append(render(header, cells))
         lines.append("")
-        lines.append(f"action: {self.action_names[self.action]}" + (f" ({self.note})" if self.note else ""))
+        name = self.action_names[self.action - self.action_start]
+        lines.append(f"action: {name}" + (f" ({self.note})" if self.note else ""))
         return "\n".join(lines)

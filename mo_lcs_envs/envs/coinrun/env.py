@@ -492,6 +492,8 @@ class CoinRunBase(TimeLimited, gym.Env):
         if problem is not None:
             raise ValueError(problem)
         start = self.start if start is None else self._checked_free_cell(start, "start")
+        # the limit the search uses, not the argument: max_episode_steps can change, and copies share this
+        horizon = self.max_episode_steps if horizon is None else int(horizon)
         key = (gamma, start, horizon, max_states)
         if key not in self._front_cache:
             try:
@@ -550,12 +552,13 @@ class CoinRunBase(TimeLimited, gym.Env):
         return float(self.np_random.random())
 
     def _check_reachable(self) -> None:
-        """Raise if no coin is reachable. First a flood fill over the non-wall cells: the 1 x 1 box can
-        only touch a cell through one of its four neighbours, so a coin walled off from the start is
-        unreachable for certain. Then a bounded search of the dynamics, which raises only when it has
-        provably visited every state reachable from the start: a large custom level whose coins the
-        search cannot settle within ``REACHABILITY_BUDGET`` states is accepted (never rejected on a
-        hunch)."""
+        """Raise if no coin is reachable. First a flood fill over the non-wall cells: the 1 x 1 box only
+        ever overlaps cells of the 4-connected region of its start, and the engine touches the 2 x 2 cells
+        from its corner, so it can collect only coins within one cell (diagonals included) of that region;
+        a coin farther is unreachable for certain. Then a bounded search of the dynamics, which raises
+        only when it has provably visited every state reachable from the start: a large custom level
+        whose coins the search cannot settle within ``REACHABILITY_BUDGET`` states is accepted (never
+        rejected on a hunch)."""
         open_cells = {self.start}
         frontier = [self.start]
         while frontier:
@@ -565,7 +568,8 @@ class CoinRunBase(TimeLimited, gym.Env):
                 if inside and (nr, nc) not in open_cells and self._rows[nr][nc] not in eng.WALL_CHARS:
                     open_cells.add((nr, nc))
                     frontier.append((nr, nc))
-        if not open_cells & self.coin_cells.keys():
+        touchable = {(r + dr, c + dc) for r, c in open_cells for dr in (-1, 0, 1) for dc in (-1, 0, 1)}
+        if not touchable & self.coin_cells.keys():
             raise ValueError(
                 f"level has no coin reachable from start {self.start}: walls enclose every coin "
                 f"(coins at {sorted(self.coin_cells)})"
@@ -671,8 +675,9 @@ class CoinRun(CoinRunBase):
     ```
     `level`: a level name or a list of strings in the 2018 codes (then `start=(row, col)` is required,
     and the level is checked: a `ValueError` for a missing border, an unknown code, a start off a free
-    cell, or no coin the start can reach; a coin walled off is always caught, one out of jumping reach
-    only when the search of the level's states finishes within `REACHABILITY_BUDGET`);
+    cell, or no coin the start can reach; a coin walled off (more than a cell away from the region the
+    agent can move in) is always caught, one out of jumping reach only when the search of the level's
+    states finishes within `REACHABILITY_BUDGET`);
     `start`; `sub_actions=(n1, n2)`; `max_engine_steps`; `physics`: `"coinrun2018"` (default) or
     `"procgen"`; `jump_noise`: `None` or `"thesis"` (eqs 5.4-5.5); `obs_mode`; `markers`;
     `render_mode`: `rgb_array`, `human`. `env.unwrapped.get_keys_to_action()` is the key map of
