@@ -186,7 +186,7 @@ THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
                 "--out",
                 "X",
             ],
-            "does not take these env_kwargs",
+            "cannot make MOMaze4-v0 with env_kwargs",
         ),
     ],
 )
@@ -336,12 +336,13 @@ def test_generalisation_scores_on_the_eval_env(tmp_path):
         )
 
 
-def test_a_failing_seed_keeps_the_other_seeds_results(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failing_seed_keeps_the_other_seeds_results(tmp_path, workers):
     experiment = Experiment(
         agent="third_party_agent:SlowLearner", seeds=(0, 1, 2), agent_config={"raise_on_seed": 1}, **SMALL
     )
     with pytest.raises(RuntimeError, match="seed 1 failed on purpose"):
-        run(experiment, tmp_path, progress=False, workers=2, plots=False)
+        run(experiment, tmp_path, progress=False, workers=workers, plots=False)
     assert sorted(p.name for p in (tmp_path / "seeds").iterdir()) == ["seed_0.json", "seed_2.json"]
 
 

@@ -304,3 +304,12 @@ def test_fronts_count_with_a_shorter_time_limit_given_to_gym_make():
     assert short.unwrapped.max_episode_steps == 50  # the caller's env is left as it was
     with pytest.raises(ValueError, match="max_episode_steps"):
         base.max_episode_steps = 0
+
+
+def test_a_time_limit_put_on_by_hand_and_the_public_reference_point_count_too():
+    base = gym.make("MOMaze4-v0").unwrapped
+    by_hand = gym.wrappers.TimeLimit(base, 4)  # no spec says 4 here
+    short = gym.make("MOMaze4-v0", max_episode_steps=4)
+    assert thv_star(by_hand) == thv_star(short) < thv_star("MOMaze4-v0")
+    np.testing.assert_array_equal(reference_point(short), [-4.0, 0.0])
+    assert base.max_episode_steps == 50 and short.unwrapped.max_episode_steps == 50  # the callers' envs

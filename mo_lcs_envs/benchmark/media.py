@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -9,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from mo_lcs_envs.benchmark.experiment import Experiment
-from mo_lcs_envs.evaluation.protocol import start_cell
+from mo_lcs_envs.evaluation.protocol import start_cell, sync_time_limit
 
 VIDEO_FPS = 4
 VIDEO_WEIGHTS = 3  # the first, middle and last evaluation weight
@@ -39,8 +40,8 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
     """Greedy episodes for a few weights, one after the other, written to ``out/rollout.gif``."""
     from mo_lcs_envs.rendering import save_gif
 
-    env = experiment.make_env(evaluation=True, render_mode="rgb_array")
-    # the cell the start-state metrics and front.png use, at the experiment's gamma
+    env = sync_time_limit(experiment.make_env(evaluation=True, render_mode="rgb_array"))
+    # the cell the start-state metrics and front.png use, at the experiment's gamma and time limit
     start = start_cell(env, gamma=experiment.gamma)
     frames = []
     for w in video_weights(weights):
@@ -57,7 +58,10 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
     from mo_lcs_envs.rendering import mp4_available, save_mp4
 
     if mp4_available():  # an MP4 too when an encoder is installed (the `video` extra)
-        save_mp4(frames, out / "rollout.mp4", fps=VIDEO_FPS)
+        try:
+            save_mp4(frames, out / "rollout.mp4", fps=VIDEO_FPS)
+        except OSError as error:  # a broken encoder must not cost the seed's finished metrics
+            warnings.warn(f"rollout.mp4 not written: {error}", RuntimeWarning, stacklevel=2)
     try:
         return str(save_gif(frames, out / "rollout.gif", fps=VIDEO_FPS))
     except ImportError:

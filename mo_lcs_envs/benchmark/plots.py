@@ -11,6 +11,7 @@ import numpy as np
 
 from mo_lcs_envs._files import atomic_path
 from mo_lcs_envs.benchmark.experiment import Experiment
+from mo_lcs_envs.evaluation.protocol import sync_time_limit
 
 ARROWS = {"north": (0, -1), "east": (1, 0), "south": (0, 1), "west": (-1, 0)}
 SPREAD_ALPHA = 0.25
@@ -100,7 +101,7 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
     last = result["curve"][-1]
     if "returns_start" not in last:
         return None
-    env = experiment.make_env(evaluation=True)
+    env = sync_time_limit(experiment.make_env(evaluation=True))
     base = env.unwrapped
     learned = np.asarray(last["returns_start"], dtype=float)
     if learned.ndim != 2 or learned.shape[1] != 2:

@@ -218,15 +218,22 @@ def _run_local(
     progress,
 ):
     data = experiment.to_dict()
+    failure: BaseException | None = None  # the first seed that raised; the others still run and are kept
     if workers <= 1 or len(seeds) == 1:
         for seed in seeds:
             media = str(out) if seed == media_seed else None
-            on_done(run_seed(data, seed, media, progress.update))
+            try:
+                result = run_seed(data, seed, media, progress.update)
+            except Exception as error:
+                failure = failure or error
+                continue
+            on_done(result)
+        if failure is not None:
+            raise failure
         return
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")  # fork and pygame/threads do not mix
-    failure: BaseException | None = None
     with context.Manager() as manager:
         queue = manager.Queue()
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
@@ -302,13 +309,20 @@ def _run_ray(
         data = experiment.to_dict()
         refs = {remote.remote(data, seed, str(out) if seed == media_seed else None): seed for seed in seeds}
         pending = list(refs)
+        failure: BaseException | None = None  # as in the local backend: the other seeds are kept
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             for ref in done:
-                result = ray.get(ref)
+                try:
+                    result = ray.get(ref)
+                except Exception as error:
+                    failure = failure or error
+                    continue
                 progress.update("learn", experiment.problems)
                 progress.update("eval", len(experiment.checkpoints))
                 on_done(result)
+        if failure is not None:
+            raise failure
     finally:
         if started_here:
             ray.shutdown()
@@ -358,10 +372,13 @@ def run(
     for env_id in (experiment.env_id, experiment.eval_env_id):
         if env_id is not None and env_id not in gym.registry:
             raise ValueError(f"unknown env id {env_id!r}; `mo-lcs list` shows the registered ids")
-    try:  # fail on bad kwargs or weights before anything is written
+    try:  # fail on bad kwargs, wrappers or weights before anything is written
         probe = experiment.make_env(evaluation=True)
-    except TypeError as error:  # an unknown env keyword: the env's constructor names it
-        raise ValueError(f"the env does not take these env_kwargs: {error}") from None
+    except TypeError as error:  # an unknown env keyword or a wrapper that does not fit: the error names it
+        raise ValueError(
+            f"cannot make {experiment.eval_env_id or experiment.env_id} with env_kwargs="
+            f"{dict(experiment.env_kwargs)} and wrappers={list(experiment.wrappers)}: {error}"
+        ) from None
     if experiment.weights is not None:
         check_weights(experiment.weights, getattr(probe.unwrapped, "reward_dim", 1))
     probe.close()

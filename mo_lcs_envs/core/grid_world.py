@@ -53,6 +53,9 @@ def check_layout(layout: Sequence[str]) -> tuple[str, ...]:
     return rows
 
 
+_FLOAT32_MAX = float(np.finfo(np.float32).max)  # rewards are float32: a larger value would be inf
+
+
 def check_values(values: Sequence[float], expected: int, name: str) -> tuple[float, ...]:
     """Validate treasure values: ``expected`` finite positive numbers (positive keeps fronts exact)."""
     if isinstance(values, (str, bytes)) or not isinstance(values, Sequence | np.ndarray):
@@ -64,7 +67,7 @@ def check_values(values: Sequence[float], expected: int, name: str) -> tuple[flo
     except (TypeError, ValueError):
         raise ValueError(f"{name} must contain numbers, got {tuple(values)!r}") from None
     # finite in float32 too: the rewards and reward_space are float32 (1e39 would be inf there)
-    if not all(np.isfinite(v) and np.isfinite(np.float32(v)) and v > 0 for v in floats):
+    if not all(np.isfinite(v) and 0 < v <= _FLOAT32_MAX for v in floats):
         raise ValueError(f"{name} must be finite (in float32) and positive, got {floats!r}")
     return floats
 
@@ -141,7 +144,7 @@ class GridWorld(TimeLimited, gym.Env):
         self._start_cell = self._checked_start(start)  # None: uniform over the open cells
 
         self._build_tables()
-        self._distance_cache: dict[Position, dict[Position, int]] | None = None
+        self._distance_cache: dict[Position, dict[Position, int]] | None = None  # built when first asked
         self._check_reachable()
         self._state: int | None = None
         self._terminated = False  # the episode ended on a final cell: stepping on would pay it again
@@ -338,14 +341,34 @@ class GridWorld(TimeLimited, gym.Env):
 
     def _check_reachable(self) -> None:
         """SPEC §1: an unreachable goal is a ``ValueError``. Every start an episode can have must reach a
-        final cell (else its episodes could only time out), and every final cell must be reachable."""
+        final cell (else its episodes could only time out), and every final cell must be reachable.
+        Two searches over the transition table (forward from the starts, backward from the finals), so
+        building a large custom map stays linear in its size."""
         starts = self._open_cells if self._start_cell is None else (self._start_cell,)
-        distances = self._distances()
-        stuck = [cell for cell in starts if not distances[cell]]
+        n_open = len(self._open_cells)  # states 0 .. n_open - 1 are open, the rest final (terminal)
+        forward = [
+            {t for t, *_ in self._outcomes[s]} if s < n_open else set() for s in range(len(self._cells))
+        ]
+        backward: list[set[int]] = [set() for _ in self._cells]
+        for s, targets in enumerate(forward):
+            for t in targets:
+                backward[t].add(s)
+
+        def closure(sources: set[int], edges: list[set[int]]) -> set[int]:
+            seen, stack = set(sources), list(sources)
+            while stack:
+                for t in edges[stack.pop()]:
+                    if t not in seen:
+                        seen.add(t)
+                        stack.append(t)
+            return seen
+
+        start_states = {self._state_of[c] for c in starts}
+        finals = set(range(n_open, len(self._cells)))
+        stuck = sorted(self._cells[s] for s in start_states - closure(finals, backward))
         if stuck:
             raise ValueError(f"no final cell is reachable from the start cells {stuck}")
-        reached = {final for cell in starts for final in distances[cell]}
-        unreachable = sorted(set(self._final_values) - reached)
+        unreachable = sorted(self._cells[s] for s in finals - closure(start_states, forward))
         if unreachable:
             raise ValueError(f"the final cells {unreachable} are unreachable from every start cell")
 

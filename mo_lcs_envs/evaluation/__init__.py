@@ -17,6 +17,7 @@ from mo_lcs_envs.evaluation.protocol import (
     rollout,
     sparsity,
     start_cell,
+    sync_time_limit,
     thv,
     thv_star,
 )
@@ -39,6 +40,7 @@ __all__ = [
     "rollout",
     "sparsity",
     "start_cell",
+    "sync_time_limit",
     "thv",
     "thv_star",
 ]

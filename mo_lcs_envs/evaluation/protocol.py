@@ -72,9 +72,25 @@ def as_env(env: str | gym.Env, **kwargs: Any) -> gym.Env:
     base = copied.unwrapped
     if getattr(base, "render_mode", None) == "human":
         base.render_mode = None
-    if isinstance(base, TimeLimited) and copied.spec is not None and copied.spec.max_episode_steps:
-        base.max_episode_steps = copied.spec.max_episode_steps  # the fronts count with the wrapper's limit
-    return copied
+    return sync_time_limit(copied)
+
+
+def sync_time_limit(env: gym.Env) -> gym.Env:
+    """Set the unwrapped env's ``max_episode_steps`` (which its fronts and reference point count with) to
+    the limit of its ``TimeLimit`` wrapper, which it cannot see: ``gym.make(id, max_episode_steps=n)``
+    changes only the wrapper. In place; the protocol does it on its copies, the harness on the envs it
+    makes. Returns ``env``."""
+    base = env.unwrapped
+    if isinstance(base, TimeLimited):
+        limit = env.spec.max_episode_steps if env.spec is not None else None
+        wrapper = env
+        while not limit and isinstance(wrapper, gym.Wrapper):  # a TimeLimit put on by hand has no spec
+            if isinstance(wrapper, gym.wrappers.TimeLimit):
+                limit = wrapper._max_episode_steps
+            wrapper = wrapper.env
+        if limit:
+            base.max_episode_steps = limit
+    return env
 
 
 def _max_steps(env: gym.Env) -> int:
@@ -136,7 +152,8 @@ def rollout(
     """``J(agent, env, weights, start, gamma)``: the discounted return of one greedy episode.
 
     The episode starts in ``start`` (``reset(options={"start": start})``) or wherever ``reset(seed=seed)``
-    puts it. As every score, it runs on a copy of ``env``: yours is left as it was.
+    puts it. As every score, it runs on a copy of ``env``: yours is left as it was, its generator
+    included, so calls with ``seed=None`` replay the same episode (pass ``seed`` or ``start`` to vary it).
     """
     env = as_env(env)
     rows = check_weights(weights, env.unwrapped.reward_dim)
@@ -159,7 +176,9 @@ def _optimal_points(front: np.ndarray, weights: np.ndarray) -> list[np.ndarray]:
 
 def reference_point(env: gym.Env, gamma: float = 1.0) -> np.ndarray:
     """The env's ``hv_reference_point(gamma)``, or else the worst return the reward bounds allow within
-    the time limit: ``min(0, low)`` per objective, summed (discounted) over every step."""
+    the time limit: ``min(0, low)`` per objective, summed (discounted) over every step. (Computed on a
+    copy, so that a shorter ``TimeLimit`` counts.)"""
+    env = as_env(env)
     base = env.unwrapped
     if hasattr(base, "hv_reference_point"):
         return np.asarray(base.hv_reference_point(gamma), dtype=np.float64)
