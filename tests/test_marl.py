@@ -605,3 +605,11 @@ def test_the_aec_form_has_max_cycles_and_float32_overflowing_values_are_refused(
         deep_sea_treasure_v0.parallel_env(treasures=[1.0] * 9 + [1e39])
     with pytest.raises(ValueError, match="float32"):
         multi_maze_v0.parallel_env(final_rewards=(20, 1e39))
+
+
+def test_state_before_reset_needs_a_reset_as_step_does():
+    from mo_lcs_envs.marl import deep_sea_treasure_v0, multi_maze_v0
+
+    for module in (deep_sea_treasure_v0, multi_maze_v0):
+        with pytest.raises(ResetNeeded, match="reset"):
+            module.parallel_env().state()

@@ -208,7 +208,7 @@ class GridParallelEnv(ParallelEnv):
     def _positions(self) -> np.ndarray:
         """Every agent's ``[row, col]``, ``possible_agents`` order, flattened (the start of ``state()``)."""
         if self._states is None:
-            raise ValueError("state() is defined after reset()")
+            raise ResetNeeded("state() is defined after reset()")  # as step() before reset()
         return np.array([rc for s in self._states for rc in self.tables.cells[s]], dtype=np.int64)
 
     def _start_options(self, options: Mapping[str, Any] | None) -> dict[str, Position]:
