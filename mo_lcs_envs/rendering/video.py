@@ -12,6 +12,7 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 
@@ -73,7 +74,8 @@ def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
 
     # ffmpeg picks the container from the suffix, so the temporary file keeps ".mp4"
     with atomic_path(path, suffix=".tmp.mp4") as temporary:
-        imageio.mimwrite(temporary, arrays, fps=fps, codec="libx264", macro_block_size=2)  # pyright: ignore[reportArgumentType]  (imageio's stub types the frames as one array)
+        frames_any: list[Any] = list(arrays)  # imageio's stub wants List[ArrayLike] (list is invariant)
+        imageio.mimwrite(temporary, frames_any, fps=fps, codec="libx264", macro_block_size=2)
         if temporary.stat().st_size == 0:  # imageio does not always raise when ffmpeg fails
             raise OSError(f"the MP4 encoder wrote nothing for {path}; the old file, if any, is kept")
     return Path(path)
