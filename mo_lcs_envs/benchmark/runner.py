@@ -222,12 +222,8 @@ def _run_local(
     if workers <= 1 or len(seeds) == 1:
         for seed in seeds:
             media = str(out) if seed == media_seed else None
-            try:
-                result = run_seed(data, seed, media, progress.update)
-            except Exception as error:
-                failure = failure or error
-                continue
-            on_done(result)
+            # the lambda is called at once, inside this iteration
+            failure = _deliver(lambda: run_seed(data, seed, media, progress.update), on_done, failure)  # noqa: B023
         if failure is not None:
             raise failure
         return
@@ -246,12 +242,7 @@ def _run_local(
                 _drain(queue, progress)
                 done = {f for f in pending if f.done()}
                 for future in done:
-                    try:
-                        result = future.result()
-                    except Exception as error:  # one seed failed: the others still finish and are kept
-                        failure = failure or error
-                        continue
-                    on_done(result)
+                    failure = _deliver(future.result, on_done, failure)
                 pending -= done
                 if pending:
                     time.sleep(0.05)
@@ -262,6 +253,17 @@ def _run_local(
         pool.shutdown()
     if failure is not None:
         raise failure
+
+
+def _deliver(fetch: Callable[[], dict[str, Any]], on_done, failure: BaseException | None):
+    """``on_done(fetch())``; if the seed raised, keep the first such error instead, so that the other
+    seeds still finish and are saved (the backends raise it after the last one)."""
+    try:
+        result = fetch()
+    except Exception as error:
+        return failure or error
+    on_done(result)
+    return failure
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:
@@ -313,14 +315,9 @@ def _run_ray(
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             for ref in done:
-                try:
-                    result = ray.get(ref)
-                except Exception as error:
-                    failure = failure or error
-                    continue
                 progress.update("learn", experiment.problems)
                 progress.update("eval", len(experiment.checkpoints))
-                on_done(result)
+                failure = _deliver(lambda: ray.get(ref), on_done, failure)  # noqa: B023  (called at once)
         if failure is not None:
             raise failure
     finally:

@@ -178,7 +178,11 @@ def reference_point(env: gym.Env, gamma: float = 1.0) -> np.ndarray:
     """The env's ``hv_reference_point(gamma)``, or else the worst return the reward bounds allow within
     the time limit: ``min(0, low)`` per objective, summed (discounted) over every step. (Computed on a
     copy, so that a shorter ``TimeLimit`` counts.)"""
-    env = as_env(env)
+    return _reference_point(as_env(env), gamma)
+
+
+def _reference_point(env: gym.Env, gamma: float) -> np.ndarray:
+    """:func:`reference_point` on ``env`` itself (already the synced evaluation copy)."""
     base = env.unwrapped
     if hasattr(base, "hv_reference_point"):
         return np.asarray(base.hv_reference_point(gamma), dtype=np.float64)
@@ -420,7 +424,7 @@ def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma:
         "expected_utility": expected_utility(returns, weights),
         "weights": weights.tolist(),
     }
-    ref = reference_point(env, gamma)
+    ref = _reference_point(env, gamma)  # env is the evaluation copy: no second deep copy
     result["hv_start"] = hypervolume(returns, ref)
     front = _start_front(base, gamma, result)
     if front is not None:
