@@ -15,6 +15,12 @@ from typing import Any
 
 SELECTIONS = ("roulette", "tournament")
 SCALARISATIONS = ("linear", "tchebycheff")
+CHILD_INITIALS = ("averaged", "crossover", "error")
+
+
+def _values(value: Any) -> tuple[Any, ...]:
+    """A per-objective field's values: the tuple itself, or the one number."""
+    return value if isinstance(value, tuple) else (value,)
 
 
 def _check(config: Any) -> None:
@@ -34,13 +40,14 @@ def _check(config: Any) -> None:
         ("delta", 0.0 <= c.delta <= 1.0),
         ("theta_sub", c.theta_sub >= 0),
         ("p_hash", 0.0 <= c.p_hash <= 1.0),
-        ("epsilon_i", c.epsilon_i >= 0.0),
-        ("f_i", c.f_i > 0.0),
+        ("epsilon_i", all(v >= 0.0 for v in _values(c.epsilon_i))),
+        ("f_i", all(v > 0.0 for v in _values(c.f_i))),
         ("p_explore", 0.0 <= c.p_explore <= 1.0),
         ("theta_mna", c.theta_mna is None or (isinstance(c.theta_mna, int) and c.theta_mna >= 1)),
         ("selection", c.selection in SELECTIONS),
         ("tau", 0.0 < c.tau <= 1.0),
         ("s_0", isinstance(c.s_0, int) and c.s_0 >= 0),
+        ("child_initial", getattr(c, "child_initial", "averaged") in CHILD_INITIALS),
     ]
     for name, ok in rules:
         if not ok:
@@ -103,6 +110,11 @@ class XCSConfig:
     s_0: int = 1
     """`s_0`: for interval conditions (thesis §4.2.2), the largest spread of a covering interval around
     the input and the largest step of a mutated bound."""
+    child_initial: str = "averaged"
+    """What a GA child's error and fitness start from: `"averaged"` (Butz & Wilson: the parents' error
+    and a tenth of their fitness, averaged over both parents after crossover), `"crossover"` (thesis
+    §5.4.1's `ch_a`: a child of crossover gets `epsilon_I` and `F_I`), or `"error"` (thesis §6.4: "all
+    the child initial error equals epsilon", every child gets `epsilon_I`)."""
     explore_exploit: bool = True
     """Alternate each explore problem with an exploit (test) problem, recorded in the history."""
 
@@ -121,22 +133,45 @@ class XCSConfig:
 
     @classmethod
     def thesis_coinrun(cls) -> XCSConfig:
-        """Thesis §5.4.1 (single-objective CoinRun Env1): theta_GA = 2000, gamma = 0.9, P_# = 0.18,
-        mu = 0.04, p_I = 20, eps_I = 0.001, F_I = 10, p_explr = 0.5, alpha 0.1, nu 5, beta 0.2, theta_del
-        200, delta 0.1, theta_sub 20, chi 0.8, N = 8,000,000 (the arrays grow only as classifiers arrive)."""
+        """Thesis §5.4.1 (single-objective CoinRun, Env1): theta_GA = 2000, gamma = 0.9, P_# = 0.18,
+        mu = 0.04, p_I = 20, eps_I = 0.001, F_I = 10, `ch_a` on (``child_initial="crossover"``),
+        p_explr = 0.5, alpha 0.1, nu 5, beta 0.2, theta_del 200, delta 0.1, theta_sub 20, chi 0.8,
+        N = 8,000,000 (the arrays grow only as classifiers arrive). The thesis' `ifG` = false (in Env1,
+        deletion spares the last classifier of an action) is not implemented: deletion is always the
+        canonical one, its `ifG` = true."""
         return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
                    epsilon_i=0.001, f_i=10.0, p_explore=0.5, alpha=0.1, nu=5.0, beta=0.2,
-                   theta_del=200, delta=0.1, theta_sub=20, chi=0.8, selection="roulette")  # fmt: skip
+                   theta_del=200, delta=0.1, theta_sub=20, chi=0.8, selection="roulette",
+                   child_initial="crossover")  # fmt: skip
+
+    @classmethod
+    def thesis_coinrun_env5(cls) -> XCSConfig:
+        """Thesis §5.4.1 in Env5: :meth:`thesis_coinrun` with N = 800,000 (and `ifG` = true)."""
+        return dataclasses.replace(cls.thesis_coinrun(), n=800_000)
+
+    @classmethod
+    def thesis_coinrun_generalisation_env1(cls) -> XCSConfig:
+        """Thesis §5.5.1 (trained in Env1, tested in Env5): the §5.4.1 values with N = 8000,
+        theta_GA = 200,000, gamma = 0.93, F_I = 0.0005, mu = 0.05, P_# = 0.7."""
+        return dataclasses.replace(cls.thesis_coinrun(), n=8000, theta_ga=200_000, gamma=0.93,
+                                   f_i=0.0005, mu=0.05, p_hash=0.7)  # fmt: skip
+
+    @classmethod
+    def thesis_coinrun_generalisation_env5(cls) -> XCSConfig:
+        """Thesis §5.5.1 (trained in Env5, tested in Env1): as trained in Env1, with mu = 0.04 and
+        P_# = 0.79."""
+        return dataclasses.replace(cls.thesis_coinrun_generalisation_env1(), mu=0.04, p_hash=0.79)
 
     @classmethod
     def thesis_mountain_car(cls) -> XCSConfig:
         """Thesis §6.4 (single-objective Mountain Car, 10-bit conditions): P_# = 0.00001, theta_mna = 3,
         theta_GA = 8,000,000, gamma = 0.99, N = 4,000,000, eps_I = p_I = F_I = 0.01, mu = 0.04,
-        theta_del = 25, theta_sub = 20. §6.4 names no exploration rate: p_explr = 0.5, as in the thesis'
+        theta_del = 25, theta_sub = 20, and "all the child initial error equals epsilon"
+        (``child_initial="error"``). §6.4 names no exploration rate: p_explr = 0.5, as in the thesis'
         CoinRun set-up (§5.4.1)."""
         return cls(n=4_000_000, p_hash=0.00001, theta_mna=3, theta_ga=8_000_000, gamma=0.99,
                    epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04, theta_del=25, theta_sub=20,
-                   selection="roulette", p_explore=0.5)  # fmt: skip
+                   selection="roulette", p_explore=0.5, child_initial="error")  # fmt: skip
 
     @classmethod
     def thesis_dstc(cls) -> XCSConfig:
@@ -191,10 +226,12 @@ class MOXCSConfig:
     """`p_I`: initial prediction of a covering classifier, one value for every objective, or a tuple
     with one per objective (e.g. optimistic on a reward objective and pessimistic on a time cost, so
     that untried actions attract the weights that value the reward and not those that value time)."""
-    epsilon_i: float = 0.0
-    """`epsilon_I`: initial prediction error (every objective) of a covering classifier."""
-    f_i: float = 0.01
-    """`F_I`: initial fitness (every objective) of a covering classifier."""
+    epsilon_i: float | tuple[float, ...] = 0.0
+    """`epsilon_I`: initial prediction error of a covering classifier, one value for every objective or
+    a tuple with one per objective (thesis §5.6.2 sets them per objective)."""
+    f_i: float | tuple[float, ...] = 0.01
+    """`F_I`: initial fitness of a covering classifier, one value for every objective or a tuple with
+    one per objective."""
     p_explore: float = 1.0
     """`p_explr`: probability of a random action at each step of an explore problem."""
     theta_mna: int | None = None
@@ -229,17 +266,25 @@ class MOXCSConfig:
     neighbour_update: bool = False
     """§4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a neighbour the
     child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""
+    child_initial: str = "averaged"
+    """What a GA child's error and fitness vectors start from: `"averaged"` (Butz & Wilson), `"crossover"`
+    (thesis §5.4.1's `ch_a`: a child of crossover gets `epsilon_I` and `F_I`) or `"error"` (thesis §6.4:
+    every child gets `epsilon_I`); as :attr:`XCSConfig.child_initial`."""
     explore_exploit: bool = True
     """Alternate each explore problem with an exploit (test) problem for one weight (cycling)."""
 
     def __post_init__(self) -> None:
+        for name in ("p_i", "epsilon_i", "f_i"):
+            value = getattr(self, name)
+            if isinstance(value, list | tuple):
+                if not (value and all(isinstance(v, int | float) and math.isfinite(v) for v in value)):
+                    raise ValueError(
+                        f"MOXCSConfig.{name} must be a number or a tuple of numbers, got {value!r}"
+                    )
+                object.__setattr__(self, name, tuple(float(v) for v in value))  # lists from a saved file
         _check(self)
         if not (isinstance(self.n_weights, int) and self.n_weights >= 1):
             raise ValueError(f"MOXCSConfig.n_weights is out of range: {self.n_weights!r}")
-        if isinstance(self.p_i, list | tuple):
-            if not (self.p_i and all(isinstance(v, int | float) and math.isfinite(v) for v in self.p_i)):
-                raise ValueError(f"MOXCSConfig.p_i must be a number or a tuple of numbers, got {self.p_i!r}")
-            object.__setattr__(self, "p_i", tuple(float(v) for v in self.p_i))  # lists from a saved file
         if self.scalarisation not in SCALARISATIONS:
             raise ValueError(
                 f"MOXCSConfig.scalarisation must be one of {SCALARISATIONS}, got {self.scalarisation!r}"
@@ -273,20 +318,92 @@ class MOXCSConfig:
         return cls.thesis_maze()
 
     @classmethod
-    def thesis_coinrun(cls) -> MOXCSConfig:
-        """Thesis §5.6-5.7 (multi-objective CoinRun): the §5.4.1 values (theta_GA = 2000, gamma = 0.9,
-        P_# = 0.18, mu = 0.04, p_I = 20, eps_I = 0.001, F_I = 10, p_explr = 0.5, theta_del = 200,
-        N = 8,000,000)."""
-        return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
+    def thesis_action_bias(cls) -> MOXCSConfig:
+        """Thesis §5.6.1 (CoinRun Action Bias, Env1 and Env5): the §5.4.1 values (theta_GA, gamma 0.9,
+        P_# 0.18, mu 0.04, p_explr 0.5, theta_del 200, `ch_a` on) with N = 80,000, theta_GA = 20,000
+        and p_I, eps_I, F_I = 20, 0.001, 10 for both objectives."""
+        return cls(n=80_000, theta_ga=20_000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
                    epsilon_i=0.001, f_i=10.0, p_explore=0.5, theta_del=200, delta=0.1,
-                   theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True)  # fmt: skip
+                   theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True,
+                   child_initial="crossover")  # fmt: skip
+
+    @classmethod
+    def thesis_action_bias_generalisation_env1(cls) -> MOXCSConfig:
+        """Thesis §5.7 (Action Bias, trained in Env1, tested in Env5): §5.6.1 with P_# = 0.6."""
+        return dataclasses.replace(cls.thesis_action_bias(), p_hash=0.6)
+
+    @classmethod
+    def thesis_action_bias_generalisation_env5(cls) -> MOXCSConfig:
+        """Thesis §5.7 (Action Bias, trained in Env5, tested in Env1): §5.6.1 with P_# = 0.7."""
+        return dataclasses.replace(cls.thesis_action_bias(), p_hash=0.7)
+
+    @classmethod
+    def thesis_step_vs_reward(cls) -> MOXCSConfig:
+        """Thesis §5.6.2 (CoinRun Step vs Reward, Env1): theta_GA = 2000, gamma = 0.9, P_# = 0.18,
+        mu = 0.04, `ch_a` on, N = 8,000,000, and per objective (p_I, eps_I, F_I) = (0.2, 0.0001, 10) for
+        the first objective and (20, 0.001, 10) for the second; the other values as §5.6.1.
+
+        The objectives are in SPEC's order, [coin, time], which is §5.2.2's ("the first objective is
+        collecting the coin with a large reward"); the chapter summary names them the other way round."""
+        return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=(0.2, 20.0),
+                   epsilon_i=(0.0001, 0.001), f_i=(10.0, 10.0), p_explore=0.5, theta_del=200,
+                   delta=0.1, theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True,
+                   child_initial="crossover")  # fmt: skip
+
+    @classmethod
+    def thesis_step_vs_reward_env5(cls) -> MOXCSConfig:
+        """Thesis §5.6.2 in Env5: N = 800,000 and (p_I, eps_I, F_I) = (0.3, 0.000001, 10) for the first
+        objective; the rest as :meth:`thesis_step_vs_reward`."""
+        return dataclasses.replace(cls.thesis_step_vs_reward(), n=800_000, p_i=(0.3, 20.0),
+                                   epsilon_i=(0.000001, 0.001))  # fmt: skip
+
+    @classmethod
+    def thesis_step_vs_reward_generalisation_env1(cls) -> MOXCSConfig:
+        """Thesis §5.7 (Step vs Reward, trained in Env1, tested in Env5): (p_I, eps_I, F_I) =
+        (0.2, 0.00000001, 10) and (20, 0.0005, 10), gamma = 0.93, N = 8000, theta_GA = 200,000,
+        P_# = 0.7, mu = 0.05."""
+        return dataclasses.replace(cls.thesis_step_vs_reward(), epsilon_i=(0.00000001, 0.0005),
+                                   gamma=0.93, n=8000, theta_ga=200_000, p_hash=0.7,
+                                   mu=0.05)  # fmt: skip
+
+    @classmethod
+    def thesis_step_vs_reward_generalisation_env5(cls) -> MOXCSConfig:
+        """Thesis §5.7 (Step vs Reward, trained in Env5, tested in Env1): as trained in Env1, with
+        N = 8,000,000, theta_GA = 2000, P_# = 0.74, mu = 0.04."""
+        return dataclasses.replace(cls.thesis_step_vs_reward_generalisation_env1(), n=8_000_000,
+                                   theta_ga=2000, p_hash=0.74, mu=0.04)  # fmt: skip
+
+    @classmethod
+    def thesis_jump_block(cls) -> MOXCSConfig:
+        """Thesis §5.8.3 (Jump Block4 and Block7): Step vs Reward's Env1 settings with N = 8000 and
+        theta_GA = 200,000, "the best parameter settings for Environment 1" of §5.8.2."""
+        return dataclasses.replace(cls.thesis_step_vs_reward(), n=8000, theta_ga=200_000)
+
+    @classmethod
+    def thesis_jump_left(cls) -> MOXCSConfig:
+        """Thesis §5.8.3 (Jump Left, trained and tested in the same level): Step vs Reward's Env5
+        settings with N = 80,000, theta_GA = 20,000, gamma = 0.93, mu = 0.05 and F_I = 0.00000001 and
+        0.0005 for the two objectives (the thesis says "fitness"; the same two numbers are the initial
+        errors of §5.7, and its "error e and fitness f ... 0.2 and 0.0001" for the cross-level runs
+        mixes the names too: these presets read the words as written)."""
+        return dataclasses.replace(cls.thesis_step_vs_reward_env5(), n=80_000, theta_ga=20_000,
+                                   gamma=0.93, mu=0.05, f_i=(0.00000001, 0.0005))  # fmt: skip
+
+    @classmethod
+    def thesis_jump_left_generalisation(cls) -> MOXCSConfig:
+        """Thesis §5.8.3 (Jump Left, trained in one level and tested in the other): :meth:`thesis_jump_left`
+        with N = 8000, theta_GA = 20,000, P_# = 0.6, and eps_I = 0.2, F_I = 0.0001 for the first
+        objective."""
+        return dataclasses.replace(cls.thesis_jump_left(), n=8000, theta_ga=20_000, p_hash=0.6,
+                                   epsilon_i=(0.2, 0.001), f_i=(0.0001, 0.0005))  # fmt: skip
 
     @classmethod
     def thesis_mountain_car(cls) -> MOXCSConfig:
         """Thesis §6.4/§6.6 (multi-objective Mountain Car, weights [1, 0], [0.5, 0.5], [0, 1]): the
         §6.4 values with N = 80,000,000 and eps_I = p_I = F_I = 0.01 per objective. Not in the thesis:
-        p_explr = 0.5 (as for XCS) and T = 2 neighbours (with three weights, each weight and its nearest)."""
+        p_explr = 0.5 (as for XCS) and T = 2 neighbours (with three weights, each weight and its nearest).
+        Every child starts from eps_I, as in §6.4 (``child_initial="error"``)."""
         return cls(n=80_000_000, n_weights=3, n_neighbours=2, p_hash=0.00001, theta_mna=3,
                    theta_ga=8_000_000, gamma=0.99, epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04,
                    theta_del=25, theta_sub=20, selection="roulette", p_explore=0.5,
-                   neighbour_update=True)  # fmt: skip
+                   neighbour_update=True, child_initial="error")  # fmt: skip

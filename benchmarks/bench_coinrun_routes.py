@@ -22,7 +22,7 @@ Prints, for ``CoinRun-Env1-v0`` and ``-Env5-v0`` (default ``sub_actions``, 2018 
    ``neighbors`` code plus 10 bits of what it hides (the signs of ``vx`` and ``vy``, the quarter of the
    cell the agent's position falls in along each axis, spring charged, supported). If aliasing were
    all that kept XCS from 7 decisions, these bits would close the gap. Same protocol.
-5. With ``--moxcs``: ``agents.MOXCS`` (``MOXCSConfig.thesis_coinrun()``, ``P_#`` 0, ``p_i=(60, -1)``) on
+5. With ``--moxcs``: ``agents.MOXCS`` (``MOXCSConfig.thesis_step_vs_reward()``, ``P_#`` 0, ``p_i=(60, -1)``) on
    the exact state of ``MOCoinRunStepVsReward-Env1/5-v0`` for 500 problems, scored as the
    ``coinrun-moxcs`` task of ``bench_lcs_tasks.py`` scores it (the share of the 11 weights' greedy
    episodes that reach the coin best for the weight).
@@ -166,7 +166,7 @@ def moxcs_seed(args: tuple[str, int, int]) -> tuple[str, int, int]:
     """One seed of part 5: weights that reach their coin, weights counted."""
     level, seed, problems = args
     env = StateCode(gym.make(f"MOCoinRunStepVsReward-{level}-v0"))
-    cfg = MOXCSConfig.thesis_coinrun().replace(p_hash=0.0, p_i=(60.0, -1.0))
+    cfg = MOXCSConfig.thesis_step_vs_reward().replace(p_hash=0.0, p_i=(60.0, -1.0))
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     agent.learn(env, problems)
     solved, counted, _rows = score_coins(env, agent, cfg.gamma)

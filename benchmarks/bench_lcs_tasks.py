@@ -9,10 +9,12 @@
 
 Tasks (issue 5, acceptance):
 
-- ``coinrun-xcs``: ``XCS`` (``XCSConfig.thesis_coinrun()``) learns ``CoinRun-Env1-v0`` and ``-Env5-v0``
+- ``coinrun-xcs``: ``XCS`` (the §5.4.1 presets ``XCSConfig.thesis_coinrun()`` in Env1 and
+  ``thesis_coinrun_env5()`` in Env5) learns ``CoinRun-Env1-v0`` and ``-Env5-v0``
   for 100 problems; then ``--tests`` greedy test episodes from the start. A test succeeds when it
   collects the coin in <= 7 decisions. Target: >= 95 % of the test episodes (over all seeds).
-- ``coinrun-moxcs``: ``MOXCS`` (``MOXCSConfig.thesis_coinrun()``) learns
+- ``coinrun-moxcs``: ``MOXCS`` (the §5.6.2 presets ``MOXCSConfig.thesis_step_vs_reward()`` in Env1 and
+  ``thesis_step_vs_reward_env5()`` in Env5) learns
   ``MOCoinRunStepVsReward-Env1-v0`` and ``-Env5-v0`` (reward [coin value, -1 per decision]) for 500
   problems; then a greedy test episode per evaluation weight (11 weights (w_coin, w_time), from (0, 1)
   to (1, 0)). The coin a weight should reach is the one whose front point (``pareto_front(gamma)``,
@@ -88,7 +90,8 @@ def coin_decisions(env: gym.Env, agent: Any, seed: int) -> int | None:
 def coinrun_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
     """One seed: learn ``problems`` problems, then ``tests`` greedy episodes from the start."""
     env = gym.make(f"CoinRun-{level}-v0")
-    agent = XCS(env.observation_space, env.action_space, _config(XCSConfig.thesis_coinrun(), overrides), seed)
+    preset = XCSConfig.thesis_coinrun() if level == "Env1" else XCSConfig.thesis_coinrun_env5()
+    agent = XCS(env.observation_space, env.action_space, _config(preset, overrides), seed)
     t0 = time.perf_counter()
     agent.learn(env, problems)
     decisions, solved = [], 0
@@ -144,7 +147,10 @@ def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problem
     """One seed: learn, then one greedy episode per evaluation weight; which coin each reaches."""
     env_id = f"MOCoinRunStepVsReward-{level}-v0"
     env = gym.make(env_id)
-    cfg = _config(MOXCSConfig.thesis_coinrun(), overrides)
+    preset = (
+        MOXCSConfig.thesis_step_vs_reward() if level == "Env1" else MOXCSConfig.thesis_step_vs_reward_env5()
+    )
+    cfg = _config(preset, overrides)
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     t0 = time.perf_counter()
     agent.learn(env, problems)

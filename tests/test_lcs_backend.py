@@ -36,7 +36,8 @@ def test_same_seed_same_curve_on_both_paths(kind, monkeypatch):
         if kind == "xcs":
             cfg = XCSConfig(n=150, theta_ga=5, do_action_set_subsumption=True)
         else:
-            cfg = XCSConfig(n=300, theta_ga=5, selection="roulette", mu=0.2, p_hash=0.5)
+            cfg = XCSConfig(n=300, theta_ga=5, selection="roulette", mu=0.2, p_hash=0.5,
+                            child_initial="error", epsilon_i=0.5)  # fmt: skip
 
         def make_env():
             return LinearReward(gym.make("MOMaze4-v0"), weight=np.array([0.5, 0.5]))
@@ -48,7 +49,9 @@ def test_same_seed_same_curve_on_both_paths(kind, monkeypatch):
         env_id = "MODeepSeaTreasure-v0" if kind in ("moxcs-interval", "moxcs-accrued") else "MOMaze4-v0"
         cfg = MOXCSConfig(n=400, n_weights=3, n_neighbours=2, theta_ga=5, neighbour_update=True, s_0=2)
         if kind == "moxcs-roulette":
-            cfg = cfg.replace(selection="roulette", mu=0.2, do_action_set_subsumption=True, n=250)
+            cfg = cfg.replace(selection="roulette", mu=0.2, do_action_set_subsumption=True, n=250,
+                              child_initial="crossover", p_i=(5.0, -1.0), epsilon_i=(0.1, 0.01),
+                              f_i=(2.0, 0.5))  # fmt: skip
         if kind == "moxcs-accrued":
             cfg = cfg.replace(scalarisation="tchebycheff", accrued=True, gamma=1.0)
 

@@ -302,6 +302,27 @@ def test_per_objective_initial_prediction(path):
         MOXCSConfig(scalarisation="chebyshev")
 
 
+def test_per_objective_initial_error_and_fitness(path):
+    """Tuples ``epsilon_I`` and ``F_I`` (thesis §5.6.2) set each objective's initial error and fitness,
+    and a single number beside them still applies to every objective."""
+    cfg = MOXCSConfig(n=100, n_weights=1, n_neighbours=1, p_hash=0.0, p_i=3.0, epsilon_i=(0.5, 0.25),
+                      f_i=(1.0, 2.0))  # fmt: skip
+    core = make_core(spaces.MultiBinary(2), n_actions=2, config=cfg, weights=np.array([[0.5, 0.5]]))
+    raw, x = core.encode(np.array([1, 1]))
+    idx = core.match_set(raw, x, cover=True)
+    assert len(idx) == 2
+    assert core.pop.p[idx].tolist() == [[3.0, 3.0]] * 2
+    assert core.pop.eps[idx].tolist() == [[0.5, 0.25]] * 2
+    assert core.pop.fit[idx].tolist() == [[1.0, 2.0]] * 2
+    assert MOXCSConfig(epsilon_i=[0, 1], f_i=[1, 2]).f_i == (1.0, 2.0)
+    with pytest.raises(ValueError, match="epsilon_i"):
+        MOXCSConfig(epsilon_i=(0.1, -0.1))
+    with pytest.raises(ValueError, match="f_i"):
+        MOXCSConfig(f_i=(1.0, 0.0))
+    with pytest.raises(ValueError, match="f_i"):
+        MOXCSConfig(f_i=())
+
+
 # ---------------------------------------------------------------------------------------------- update
 def test_update_set_hand_values(path):
     """MAM updates then fitness, beta = 0.2, eps0 = 0.5, alpha = 0.1, nu = 5."""
@@ -433,6 +454,29 @@ def test_ga_children_hand_values():
     assert kids and all(pop.p[s, 0] == 15.0 and pop.eps[s, 0] == 2.0 for s in kids)
     assert all(pop.fit[s, 0] == pytest.approx(0.05) and pop.num[s] == 1 and pop.exp[s] == 0 for s in kids)
     assert pop.ts[a] == 11 and pop.ts[b] == 11
+
+
+@pytest.mark.parametrize(
+    ("child_initial", "eps", "fit"),
+    [("averaged", 2.0, 0.05), ("crossover", 0.25, 7.0), ("error", 0.25, 0.05)],
+)
+def test_ga_child_initial_values(child_initial, eps, fit):
+    """``child_initial``: the parents' averages (Butz & Wilson), thesis §5.4.1's ``ch_a`` (a child of
+    crossover starts from eps_I and F_I), or §6.4's (every child starts from eps_I)."""
+    cfg = XCSConfig(n=100, theta_ga=10, chi=1.0, mu=0.0, do_ga_subsumption=False, selection="roulette",
+                    epsilon_i=0.25, f_i=7.0, child_initial=child_initial)  # fmt: skip
+    core = make_core(spaces.MultiBinary(4), n_actions=2, config=cfg)
+    a = add(core, "1###", p=10.0, eps=1.0, fit=0.4, asz=2.0)
+    b = add(core, "#0##", p=20.0, eps=3.0, fit=0.6, asz=2.0)
+    core.t = 11
+    core.rng = ScriptedRNG(randoms=[0.1, 0.9, 0.5, 0.2, 0.99] + [0.9] * 10)  # as in the test above
+    core.run_ga(np.array([a, b]), np.array([1, 0, 1, 1]))
+    kids = [s for s in core.pop.active() if s not in (a, b)]
+    assert len(kids) == 2 and all(core.pop.p[s, 0] == 15.0 for s in kids)
+    assert [core.pop.eps[s, 0] for s in kids] == [eps, eps]
+    assert [core.pop.fit[s, 0] for s in kids] == pytest.approx([fit, fit])
+    with pytest.raises(ValueError, match="child_initial"):
+        XCSConfig(child_initial="reset")
 
 
 def test_ga_waits_for_theta_ga():

@@ -35,7 +35,7 @@ def _report(out: dict) -> None:
 
 
 @pytest.mark.slow
-@not_met("0/10 on Env1, 4/10 on Env5: the neighbors code aliases the 7-decision route (docs/agents/xcs.md)")
+@not_met("0/10 on Env1, 3/10 on Env5: the neighbors code aliases the 7-decision route (docs/agents/xcs.md)")
 def test_xcs_solves_coinrun_in_seven_decisions():
     """Issue 5: after 100 problems, >= 95 % of greedy test episodes collect the coin in <= 7 decisions,
     on Env1 and Env5 (thesis preset, 10 seeds)."""
@@ -46,7 +46,7 @@ def test_xcs_solves_coinrun_in_seven_decisions():
 
 @pytest.mark.slow
 @not_met(
-    "57.3 % on Env1, 69.1 % on Env5 (best variant, gamma 0.95: 68.8 / 98.8 %): Env1's far coin needs the same "
+    "50.0 % on Env1, 59.1 % on Env5 (best variant, gamma 0.95: 68.8 / 98.8 %): Env1's far coin needs the same "
     "aliased route (docs/agents/moxcs.md)"
 )
 def test_moxcs_reaches_both_step_vs_reward_coins():

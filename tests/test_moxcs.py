@@ -149,3 +149,22 @@ def test_act_follows_the_scalarisation(scalarisation, expected):
         agent.act(np.array([0, 1]), [0.5, 0.5], accrued=[6.0])
     with pytest.raises(ValueError, match="discount"):
         agent.act(np.array([0, 1]), [0.5, 0.5], accrued=[6.0, 0.0], discount=0.0)
+
+
+@pytest.mark.parametrize("name", ["p_i", "epsilon_i", "f_i"])
+def test_per_objective_initial_values_need_one_value_per_objective(name):
+    cfg = MOXCSConfig(n=100).replace(**{name: (1.0, 1.0, 1.0)})
+    with pytest.raises(ValueError, match=f"config.{name} has 3 values for 2 objective"):
+        MOXCS(spaces.MultiBinary(3), spaces.Discrete(2), reward_dim=2, config=cfg)
+
+
+def test_thesis_step_vs_reward_preset_round_trips_through_a_file(tmp_path):
+    """The per-objective tuples of §5.6.2 come back from the saved JSON as tuples, not lists."""
+    env = gym.make("MOMaze4-v0")
+    cfg = MOXCSConfig.thesis_step_vs_reward().replace(n=500)
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=1)
+    agent.learn(env, 3)
+    agent.save(tmp_path / "a.json")
+    loaded = MOXCS.load(tmp_path / "a.json")
+    assert loaded.config == cfg and loaded.config.epsilon_i == (0.0001, 0.001)
+    assert loaded.config.child_initial == "crossover"

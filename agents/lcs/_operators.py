@@ -26,8 +26,14 @@ HASH = 2  # the gene of a don't-care bit '#'
 
 # Indices of the parameter vector.
 (BETA, ALPHA, EPS0, NU, THETA_GA, CHI, MU, THETA_DEL, DELTA, THETA_SUB, P_HASH, P_I, EPS_I, F_I, TAU,
- S_0, N_MAX, GA_SUB, AS_SUB, TOURNAMENT, NEIGHBOUR, THETA_MNA, NORM_ERR, TCHEBY, ACCRUED) = range(25)  # fmt: skip
-N_PARAMS = 25
+ S_0, N_MAX, GA_SUB, AS_SUB, TOURNAMENT, NEIGHBOUR, THETA_MNA, NORM_ERR, TCHEBY, ACCRUED,
+ CHILD_INIT) = range(26)  # fmt: skip
+N_PARAMS = 26
+
+# Values of ``prm[CHILD_INIT]`` (the config's ``child_initial``): what a GA child starts from.
+CHILD_AVERAGED = 0  # Butz & Wilson: the parents' error, and a tenth of their fitness (averaged on crossover)
+CHILD_CROSSOVER = 1  # thesis §5.4.1's ch_a: a child of crossover gets eps_I and F_I
+CHILD_ERROR = 2  # thesis §6.4: every child gets the initial error eps_I
 
 RHO = 0.01
 """Weight of the augmentation term of the Tchebycheff scalarisation (``scalarise``): it breaks the
@@ -258,13 +264,19 @@ def match(P, x, R):
 
 
 @jit
-def initial_prediction(prm, k):
-    """``p_I`` of a covering classifier: one value for every objective, or, when the parameter vector
-    carries ``k`` more entries after the named ones (``steps.params``), one per objective."""
-    out = np.full(k, prm[P_I])
-    if prm.shape[0] == N_PARAMS + k:
-        for o in range(k):
-            out[o] = prm[N_PARAMS + o]
+def initial_values(prm, k):
+    """``p_I``, ``epsilon_I`` and ``F_I`` of a new classifier, as three vectors of ``k`` objectives: each
+    one value for every objective, or, when the parameter vector carries ``3 k`` more entries after the
+    named ones (``steps.params``: the ``k`` values of ``p_I``, then of ``epsilon_I``, then of ``F_I``),
+    one value per objective (thesis §5.6.2 sets them per objective)."""
+    out = np.empty((3, k))
+    out[0] = prm[P_I]
+    out[1] = prm[EPS_I]
+    out[2] = prm[F_I]
+    if prm.shape[0] == N_PARAMS + 3 * k:
+        for j in range(3):
+            for o in range(k):
+                out[j, o] = prm[N_PARAMS + j * k + o]
     return out
 
 
@@ -301,8 +313,8 @@ def match_cover(P, raw, x, t, n_weights, n_actions, prm, rng, R):
                 m += 1
         act = missing[below(rng, m)]
         ca, cb = planes_of(cover_genes(raw, R, prm, rng), R, width)
-        add(P, ca, cb, act, short, initial_prediction(prm, k), np.full(k, prm[EPS_I]),
-            np.full(k, prm[F_I]), t, 1.0)  # fmt: skip
+        init = initial_values(prm, k)
+        add(P, ca, cb, act, short, init[0], init[1], init[2], t, 1.0)
         delete(P, prm, rng)
         idx = match(P, x, R)
 
@@ -432,7 +444,8 @@ def reproduce(P, pool, raw, w, t, prm, rng, R, n_actions, weights, z_star, span,
         p[c] = ps[parents[c]]
         eps[c] = epss[parents[c]]
         fit[c] = fits[parents[c]]
-    if uniform(rng) < prm[CHI]:
+    crossed = uniform(rng) < prm[CHI]
+    if crossed:
         n_genes = R[1]
         x = int(uniform(rng) * (n_genes + 1))
         y = int(uniform(rng) * (n_genes + 1))
@@ -443,9 +456,15 @@ def reproduce(P, pool, raw, w, t, prm, rng, R, n_actions, weights, z_star, span,
             p[0, o] = p[1, o] = (p[0, o] + p[1, o]) / 2
             eps[0, o] = eps[1, o] = (eps[0, o] + eps[1, o]) / 2
             fit[0, o] = fit[1, o] = (fit[0, o] + fit[1, o]) / 2
+    init = initial_values(prm, k)
     for c in range(2):
         genes = g0 if c == 0 else g1
         child_fit = fit[c] * 0.1
+        if prm[CHILD_INIT] == CHILD_CROSSOVER and crossed:
+            eps[c] = init[1]
+            child_fit = init[2].copy()
+        elif prm[CHILD_INIT] == CHILD_ERROR:
+            eps[c] = init[1]
         mutate(genes, raw, prm, rng, R)
         act = actions[parents[c]]
         if n_actions > 1 and uniform(rng) < prm[MU]:

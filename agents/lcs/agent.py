@@ -57,9 +57,12 @@ class LCSAgent:
             config = self.config_class()
         if not isinstance(config, self.config_class):
             raise TypeError(f"config must be a {self.config_class.__name__}, got {type(config).__name__}")
-        p_i = getattr(config, "p_i", 0.0)
-        if isinstance(p_i, tuple) and len(p_i) != reward_dim:
-            raise ValueError(f"config.p_i has {len(p_i)} values for {reward_dim} objective(s): {p_i!r}")
+        for name in ("p_i", "epsilon_i", "f_i"):
+            value = getattr(config, name, 0.0)
+            if isinstance(value, tuple) and len(value) != reward_dim:
+                raise ValueError(
+                    f"config.{name} has {len(value)} values for {reward_dim} objective(s): {value!r}"
+                )
         checks.check_action_space(type(self).__name__, action_space)
         self.observation_space = observation_space
         self.action_space = action_space

@@ -42,6 +42,10 @@ from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read th
     AS_SUB,
     BETA,
     CHI,
+    CHILD_AVERAGED,
+    CHILD_CROSSOVER,
+    CHILD_ERROR,
+    CHILD_INIT,
     DELTA,
     EPS0,
     EPS_I,
@@ -66,25 +70,32 @@ from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read th
     TOURNAMENT,
 )  # fmt: skip
 
+CHILD_INITIALS = {"averaged": CHILD_AVERAGED, "crossover": CHILD_CROSSOVER, "error": CHILD_ERROR}
+"""The config's ``child_initial`` names, and the codes ``_operators.reproduce`` reads."""
+
 
 def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
-    """The config as the float vector the operators read (indices above); a per-objective ``p_I`` (a
-    tuple) follows the named entries, one value per objective (``_operators.initial_prediction``)."""
-    per_objective = np.atleast_1d(np.asarray(cfg.p_i, dtype=np.float64))
-    out = np.zeros(N_PARAMS + (per_objective.size if np.ndim(cfg.p_i) else 0))
+    """The config as the float vector the operators read (indices above). When any of ``p_I``,
+    ``epsilon_I`` and ``F_I`` is per objective (a tuple), ``3 k`` entries follow the named ones: the ``k``
+    values of each in turn (``_operators.initial_values``)."""
+    initial = (cfg.p_i, cfg.epsilon_i, cfg.f_i)
+    per_objective = [np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in initial]
+    k = max(v.size for v in per_objective)
+    extra = np.concatenate([np.broadcast_to(v, k) for v in per_objective]) if k > 1 else np.zeros(0)
+    out = np.zeros(N_PARAMS + extra.size)
     for index, value in (
         (BETA, cfg.beta), (ALPHA, cfg.alpha), (EPS0, cfg.epsilon_0), (NU, cfg.nu),
         (THETA_GA, cfg.theta_ga), (CHI, cfg.chi), (MU, cfg.mu), (THETA_DEL, cfg.theta_del),
-        (DELTA, cfg.delta), (THETA_SUB, cfg.theta_sub), (P_HASH, cfg.p_hash), (P_I, per_objective[0]),
-        (EPS_I, cfg.epsilon_i), (F_I, cfg.f_i), (TAU, cfg.tau), (S_0, cfg.s_0), (N_MAX, cfg.n),
-        (GA_SUB, cfg.do_ga_subsumption), (AS_SUB, cfg.do_action_set_subsumption),
+        (DELTA, cfg.delta), (THETA_SUB, cfg.theta_sub), (P_HASH, cfg.p_hash), (P_I, per_objective[0][0]),
+        (EPS_I, per_objective[1][0]), (F_I, per_objective[2][0]), (TAU, cfg.tau), (S_0, cfg.s_0),
+        (N_MAX, cfg.n), (GA_SUB, cfg.do_ga_subsumption), (AS_SUB, cfg.do_action_set_subsumption),
         (TOURNAMENT, cfg.selection == "tournament"), (NEIGHBOUR, getattr(cfg, "neighbour_update", False)),
         (THETA_MNA, theta_mna), (NORM_ERR, normalise_errors),
         (TCHEBY, getattr(cfg, "scalarisation", "linear") == "tchebycheff"),
-        (ACCRUED, getattr(cfg, "accrued", False)),
+        (ACCRUED, getattr(cfg, "accrued", False)), (CHILD_INIT, CHILD_INITIALS[getattr(cfg, "child_initial", "averaged")]),
     ):  # fmt: skip
         out[index] = float(value)
-    out[N_PARAMS:] = per_objective if np.ndim(cfg.p_i) else []
+    out[N_PARAMS:] = extra
     return out
 
 

@@ -144,51 +144,123 @@ _add(
         thesis={"op": "below 100 %: the same view needs different actions"},
     )
 )
-# §5.5: generalisation, learned on one level and tested on the other.
-for _train, _test, _figure in (("Env1", "Env5", "Fig 5.14"), ("Env5", "Env1", "Fig 5.15")):
-    _add(
-        _thesis(
-            env_id=f"CoinRun-{_train}-v0",
-            eval_env_id=f"CoinRun-{_test}-v0",
-            agent="xcs",
-            agent_config={"preset": "thesis_coinrun"},
-            problems=300,
-            eval_every=10,
-            name=f"ch5-coinrun-train-{_train.lower()}-test-{_test.lower()}-xcs",
-            cite=f"thesis §5.5, {_figure} (XCS trained on {_train}, tested on {_test}: steps to the coin)",
-        )
-    )
-for _env, _figure in (("Env1", "Fig 5.12, 5.16, 5.18"), ("Env5", "Fig 5.13, 5.17, 5.19")):
+# §5.4 and §5.6: learned and tested on the same level; the presets are named for the level they learn in.
+for _env, _figures in (
+    ("Env1", ("Fig 5.12", "Fig 5.16, 5.18, 5.22", "Fig 5.26, 5.28, 5.30, 5.32")),
+    ("Env5", ("Fig 5.13", "Fig 5.17, 5.19, 5.23", "Fig 5.27, 5.29, 5.31, 5.33")),
+):
+    _suffix = "" if _env == "Env1" else "_env5"
     _add(
         _thesis(
             env_id=f"CoinRun-{_env}-v0",
             agent="xcs",
-            agent_config={"preset": "thesis_coinrun"},
+            agent_config={"preset": f"thesis_coinrun{_suffix}"},
             problems=300,
             eval_every=10,
             name=f"ch5-coinrun-{_env.lower()}-xcs",
-            cite=f"thesis §5.4, {_figure} (single-objective CoinRun, steps to the coin)",
+            cite=f"thesis §5.4, {_figures[0]} (single-objective CoinRun, steps to the coin)",
+        )
+    )
+    _add(
+        _thesis(
+            env_id=f"MOCoinRun-{_env}-v0",
+            agent="moxcs",
+            agent_config={"preset": "thesis_action_bias"},
+            problems=200,
+            eval_every=10,
+            weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
+            name=f"ch5-actionbias-{_env.lower()}-moxcs",
+            cite=f"thesis §5.6.1, {_figures[1]} (Action Bias: steps and right-jumps per weight)",
         )
     )
     _add(
         _thesis(
             env_id=f"MOCoinRunStepVsReward-{_env}-v0",
             agent="moxcs",
-            agent_config={"preset": "thesis_coinrun"},
+            agent_config={"preset": f"thesis_step_vs_reward{_suffix}"},
             problems=1000,
             name=f"ch5-stepvsreward-{_env.lower()}-moxcs",
-            cite="thesis §5.6.2, Fig 5.26-5.33 (Step vs Reward: which coin, how many steps)",
+            cite=f"thesis §5.6.2, {_figures[2]} (Step vs Reward: which coin, how many steps)",
         )
     )
-for _block in ("Block4", "Block7"):
     _add(
         _thesis(
-            env_id=f"MOCoinRunJumpBlock-{_block}-v0",
+            env_id=f"MOCoinRunJumpLeft-{_env}-v0",
             agent="moxcs",
-            agent_config={"preset": "thesis_coinrun"},
+            agent_config={"preset": "thesis_jump_left"},
+            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
             problems=1000,
-            name=f"ch5-jumpblock-{_block.lower()}-moxcs",
-            cite="thesis §5.8.3, Tables 5.4-5.7 (Jump Block)",
+            name=f"ch5-jumpleft-{_env.lower()}-moxcs",
+            cite="thesis §5.8.3, Fig 5.62-5.63 and Tables 5.6-5.7 (Jump Left)",
+        )
+    )
+# §5.5 and §5.7: generalisation, learned on one level and tested on the other.
+for _train, _test, _xcs_figure, _mo_figures in (
+    ("Env1", "Env5", "Fig 5.14", ("Fig 5.34, 5.36, 5.38", "Fig 5.40, 5.42, 5.44, 5.46")),
+    ("Env5", "Env1", "Fig 5.15", ("Fig 5.35, 5.37, 5.39", "Fig 5.41, 5.43, 5.45, 5.47")),
+):
+    _suffix, _pair = _train.lower(), f"train-{_train.lower()}-test-{_test.lower()}"
+    _add(
+        _thesis(
+            env_id=f"CoinRun-{_train}-v0",
+            eval_env_id=f"CoinRun-{_test}-v0",
+            agent="xcs",
+            agent_config={"preset": f"thesis_coinrun_generalisation_{_suffix}"},
+            problems=300,
+            eval_every=10,
+            name=f"ch5-coinrun-{_pair}-xcs",
+            cite=f"thesis §5.5, {_xcs_figure} (XCS trained on {_train}, tested on {_test}: steps to the coin)",
+        )
+    )
+    _add(
+        _thesis(
+            env_id=f"MOCoinRun-{_train}-v0",
+            eval_env_id=f"MOCoinRun-{_test}-v0",
+            agent="moxcs",
+            agent_config={"preset": f"thesis_action_bias_generalisation_{_suffix}"},
+            problems=200,
+            eval_every=10,
+            weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
+            name=f"ch5-actionbias-{_pair}-moxcs",
+            cite=f"thesis §5.7.1, {_mo_figures[0]} (Action Bias learned on {_train}, tested on {_test})",
+        )
+    )
+    _add(
+        _thesis(
+            env_id=f"MOCoinRunStepVsReward-{_train}-v0",
+            eval_env_id=f"MOCoinRunStepVsReward-{_test}-v0",
+            agent="moxcs",
+            agent_config={"preset": f"thesis_step_vs_reward_generalisation_{_suffix}"},
+            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
+            problems=2000,
+            name=f"ch5-stepvsreward-{_pair}-moxcs",
+            cite=f"thesis §5.7.2, {_mo_figures[1]} (Step vs Reward learned on {_train}, tested on {_test})",
+        )
+    )
+    _add(
+        _thesis(
+            env_id=f"MOCoinRunJumpLeft-{_train}-v0",
+            eval_env_id=f"MOCoinRunJumpLeft-{_test}-v0",
+            agent="moxcs",
+            agent_config={"preset": "thesis_jump_left_generalisation"},
+            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
+            problems=1000,
+            name=f"ch5-jumpleft-{_pair}-moxcs",
+            cite=f"thesis §5.8.3, Fig 5.62-5.63 (Jump Left learned on {_train}, tested on {_test})",
+        )
+    )
+# Table 5.5: trained and tested on each block position, and across them.
+for _train, _test in (("Block4", "Block4"), ("Block7", "Block7"), ("Block4", "Block7"), ("Block7", "Block4")):
+    _pair = _train.lower() if _train == _test else f"train-{_train.lower()}-test-{_test.lower()}"
+    _add(
+        _thesis(
+            env_id=f"MOCoinRunJumpBlock-{_train}-v0",
+            eval_env_id=None if _train == _test else f"MOCoinRunJumpBlock-{_test}-v0",
+            agent="moxcs",
+            agent_config={"preset": "thesis_jump_block"},
+            problems=500,
+            name=f"ch5-jumpblock-{_pair}-moxcs",
+            cite="thesis §5.8.3, Table 5.5 (Jump Block: 500 learning problems)",
         )
     )
 _add(
