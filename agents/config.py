@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -119,6 +120,10 @@ class XCSConfig:
     """Alternate each explore problem with an exploit (test) problem, recorded in the history."""
 
     def __post_init__(self) -> None:
+        for name in ("p_i", "epsilon_i", "f_i"):  # one objective: a number (MOXCSConfig takes tuples)
+            value = getattr(self, name)
+            if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)):
+                raise ValueError(f"XCSConfig.{name} must be a finite number, got {value!r}")
         _check(self)
 
     def replace(self, **changes: Any) -> XCSConfig:
@@ -277,7 +282,7 @@ class MOXCSConfig:
         for name in ("p_i", "epsilon_i", "f_i"):
             value = getattr(self, name)
             if isinstance(value, list | tuple):
-                if not (value and all(isinstance(v, int | float) and math.isfinite(v) for v in value)):
+                if not (value and all(isinstance(v, numbers.Real) and math.isfinite(v) for v in value)):
                     raise ValueError(
                         f"MOXCSConfig.{name} must be a number or a tuple of numbers, got {value!r}"
                     )
@@ -317,14 +322,21 @@ class MOXCSConfig:
         """Thesis §4.5.1 (Deep Sea Treasure Corridor, binary inputs): the §4.3 settings."""
         return cls.thesis_maze()
 
+    # Chapter 5. The thesis trains three weights, [0, 1], [0.5, 0.5] and [1, 0] (§5.6.1: "trained and
+    # tested by MOXCS with three different weights"; §5.6.2 and after inherit "the parameters of
+    # MOXCS" of §5.6.1). It states no neighbourhood: T = 2, each weight and its nearest, as for
+    # Mountain Car.
+
     @classmethod
     def thesis_action_bias(cls) -> MOXCSConfig:
-        """Thesis §5.6.1 (CoinRun Action Bias, Env1 and Env5): the §5.4.1 values (theta_GA, gamma 0.9,
-        P_# 0.18, mu 0.04, p_explr 0.5, theta_del 200, `ch_a` on) with N = 80,000, theta_GA = 20,000
-        and p_I, eps_I, F_I = 20, 0.001, 10 for both objectives."""
-        return cls(n=80_000, theta_ga=20_000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
-                   epsilon_i=0.001, f_i=10.0, p_explore=0.5, theta_del=200, delta=0.1,
-                   theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True,
+        """Thesis §5.6.1 (CoinRun Action Bias, Env1 and Env5): three weights, the §5.4.1 values (gamma
+        0.9, P_# 0.18, mu 0.04, p_explr 0.5, theta_del 200, `ch_a` on) with N = 80,000, theta_GA =
+        20,000 and p_I, eps_I, F_I = 20, 0.001, 10 for both objectives. (The thesis lists "the error,
+        fitness, prediction ... 20, 0.001 and 10"; read in §5.4.1's order, prediction, error, fitness,
+        as an initial error of 20 would make every new classifier inaccurate.)"""
+        return cls(n=80_000, n_weights=3, n_neighbours=2, theta_ga=20_000, gamma=0.9, p_hash=0.18,
+                   mu=0.04, p_i=20.0, epsilon_i=0.001, f_i=10.0, p_explore=0.5, theta_del=200,
+                   delta=0.1, theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True,
                    child_initial="crossover")  # fmt: skip
 
     @classmethod
@@ -339,30 +351,32 @@ class MOXCSConfig:
 
     @classmethod
     def thesis_step_vs_reward(cls) -> MOXCSConfig:
-        """Thesis §5.6.2 (CoinRun Step vs Reward, Env1): theta_GA = 2000, gamma = 0.9, P_# = 0.18,
-        mu = 0.04, `ch_a` on, N = 8,000,000, and per objective (p_I, eps_I, F_I) = (0.2, 0.0001, 10) for
-        the first objective and (20, 0.001, 10) for the second; the other values as §5.6.1.
+        """Thesis §5.6.2 (CoinRun Step vs Reward, Env1): three weights, theta_GA = 2000, gamma = 0.9,
+        P_# = 0.18, mu = 0.04, `ch_a` on, N = 8,000,000; (p_I, eps_I, F_I) = (0.2, 0.0001, 10) for the
+        thesis' first objective and (20, 0.001, 10) for its second; the other values as §5.6.1.
 
-        The objectives are in SPEC's order, [coin, time], which is §5.2.2's ("the first objective is
-        collecting the coin with a large reward"); the chapter summary names them the other way round."""
-        return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=(0.2, 20.0),
-                   epsilon_i=(0.0001, 0.001), f_i=(10.0, 10.0), p_explore=0.5, theta_del=200,
-                   delta=0.1, theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True,
-                   child_initial="crossover")  # fmt: skip
+        The thesis' first objective is time: §5.6.2's design ("the two objectives are to minimize the
+        steps ... and to maximize the long-term payoff") and the chapter summary name steps first (only
+        §5.2.2 names the coin first). The tuples here are in SPEC's reward order, [coin, time]:
+        ``p_i=(20, 0.2)``, optimistic on the coin."""
+        return cls(n=8_000_000, n_weights=3, n_neighbours=2, theta_ga=2000, gamma=0.9, p_hash=0.18,
+                   mu=0.04, p_i=(20.0, 0.2), epsilon_i=(0.001, 0.0001), f_i=(10.0, 10.0),
+                   p_explore=0.5, theta_del=200, delta=0.1, theta_sub=20, chi=0.8,
+                   selection="roulette", neighbour_update=True, child_initial="crossover")  # fmt: skip
 
     @classmethod
     def thesis_step_vs_reward_env5(cls) -> MOXCSConfig:
-        """Thesis §5.6.2 in Env5: N = 800,000 and (p_I, eps_I, F_I) = (0.3, 0.000001, 10) for the first
+        """Thesis §5.6.2 in Env5: N = 800,000 and (p_I, eps_I, F_I) = (0.3, 0.000001, 10) for the time
         objective; the rest as :meth:`thesis_step_vs_reward`."""
-        return dataclasses.replace(cls.thesis_step_vs_reward(), n=800_000, p_i=(0.3, 20.0),
-                                   epsilon_i=(0.000001, 0.001))  # fmt: skip
+        return dataclasses.replace(cls.thesis_step_vs_reward(), n=800_000, p_i=(20.0, 0.3),
+                                   epsilon_i=(0.001, 0.000001))  # fmt: skip
 
     @classmethod
     def thesis_step_vs_reward_generalisation_env1(cls) -> MOXCSConfig:
         """Thesis §5.7 (Step vs Reward, trained in Env1, tested in Env5): (p_I, eps_I, F_I) =
-        (0.2, 0.00000001, 10) and (20, 0.0005, 10), gamma = 0.93, N = 8000, theta_GA = 200,000,
-        P_# = 0.7, mu = 0.05."""
-        return dataclasses.replace(cls.thesis_step_vs_reward(), epsilon_i=(0.00000001, 0.0005),
+        (0.2, 0.00000001, 10) for time and (20, 0.0005, 10) for the coin, gamma = 0.93, N = 8000,
+        theta_GA = 200,000, P_# = 0.7, mu = 0.05."""
+        return dataclasses.replace(cls.thesis_step_vs_reward(), epsilon_i=(0.0005, 0.00000001),
                                    gamma=0.93, n=8000, theta_ga=200_000, p_hash=0.7,
                                    mu=0.05)  # fmt: skip
 
@@ -382,20 +396,19 @@ class MOXCSConfig:
     @classmethod
     def thesis_jump_left(cls) -> MOXCSConfig:
         """Thesis §5.8.3 (Jump Left, trained and tested in the same level): Step vs Reward's Env5
-        settings with N = 80,000, theta_GA = 20,000, gamma = 0.93, mu = 0.05 and F_I = 0.00000001 and
-        0.0005 for the two objectives (the thesis says "fitness"; the same two numbers are the initial
-        errors of §5.7, and its "error e and fitness f ... 0.2 and 0.0001" for the cross-level runs
-        mixes the names too: these presets read the words as written)."""
+        settings with N = 80,000, theta_GA = 20,000, gamma = 0.93, mu = 0.05, and "the fitness f for
+        the first objective and second objective is 0.00000001 and 0.0005" (time, coin). The words are
+        read as written, though §5.7 gives the same two numbers as initial errors."""
         return dataclasses.replace(cls.thesis_step_vs_reward_env5(), n=80_000, theta_ga=20_000,
-                                   gamma=0.93, mu=0.05, f_i=(0.00000001, 0.0005))  # fmt: skip
+                                   gamma=0.93, mu=0.05, f_i=(0.0005, 0.00000001))  # fmt: skip
 
     @classmethod
     def thesis_jump_left_generalisation(cls) -> MOXCSConfig:
-        """Thesis §5.8.3 (Jump Left, trained in one level and tested in the other): :meth:`thesis_jump_left`
-        with N = 8000, theta_GA = 20,000, P_# = 0.6, and eps_I = 0.2, F_I = 0.0001 for the first
-        objective."""
-        return dataclasses.replace(cls.thesis_jump_left(), n=8000, theta_ga=20_000, p_hash=0.6,
-                                   epsilon_i=(0.2, 0.001), f_i=(0.0001, 0.0005))  # fmt: skip
+        """Thesis §5.8.3 (Jump Left, trained in one level and tested in the other): the differences the
+        thesis lists from Step vs Reward's Env5 settings, N = 8000, theta_GA = 20,000, P_# = 0.6, and
+        eps_I = 0.2, F_I = 0.0001 for the first objective (time)."""
+        return dataclasses.replace(cls.thesis_step_vs_reward_env5(), n=8000, theta_ga=20_000, p_hash=0.6,
+                                   epsilon_i=(0.001, 0.2), f_i=(10.0, 0.0001))  # fmt: skip
 
     @classmethod
     def thesis_mountain_car(cls) -> MOXCSConfig:

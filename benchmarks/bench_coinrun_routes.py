@@ -15,14 +15,15 @@ Prints, for ``CoinRun-Env1-v0`` and ``-Env5-v0`` (default ``sub_actions``, 2018 
    what it misses after ``--problems`` problems, one-step TD on this level misses for want of
    exploration alone. One greedy episode per seed; the share solved in <= 7 decisions is printed.
    Runs after 100 and 1000 problems by default.
-3. **XCS on the exact engine state**: ``agents.XCS`` (``XCSConfig.thesis_coinrun()`` with ``P_# = 0``,
+3. **XCS on the exact engine state**: ``agents.XCS`` (the §5.4.1 preset of the level, ``XCSConfig.thesis_coinrun()``
+   or ``thesis_coinrun_env5()``, with ``P_# = 0``,
    so tabular: the bits of a state number carry no meaning to generalise over) on the number of part 2's
    state as a 16-bit code. Same protocol.
-4. **XCS with the hidden state spelled out**: ``agents.XCS`` (``XCSConfig.thesis_coinrun()``) on the
+4. **XCS with the hidden state spelled out**: ``agents.XCS`` (the level's §5.4.1 preset) on the
    ``neighbors`` code plus 10 bits of what it hides (the signs of ``vx`` and ``vy``, the quarter of the
    cell the agent's position falls in along each axis, spring charged, supported). If aliasing were
    all that kept XCS from 7 decisions, these bits would close the gap. Same protocol.
-5. With ``--moxcs``: ``agents.MOXCS`` (``MOXCSConfig.thesis_step_vs_reward()``, ``P_#`` 0, ``p_i=(60, -1)``) on
+5. With ``--moxcs``: ``agents.MOXCS`` (the level's §5.6.2 preset, ``P_#`` 0, ``p_i=(60, -1)``) on
    the exact state of ``MOCoinRunStepVsReward-Env1/5-v0`` for 500 problems, scored as the
    ``coinrun-moxcs`` task of ``bench_lcs_tasks.py`` scores it (the share of the 11 weights' greedy
    episodes that reach the coin best for the weight).
@@ -144,6 +145,11 @@ class StateCode(gym.ObservationWrapper):
         return np.array([(observation >> k) & 1 for k in range(self.BITS)], dtype=np.int8)
 
 
+def xcs_preset(level: str) -> XCSConfig:
+    """The §5.4.1 preset of the level."""
+    return XCSConfig.thesis_coinrun() if level == "Env1" else XCSConfig.thesis_coinrun_env5()
+
+
 def greedy_seed(args: tuple[str, str, int, int]) -> tuple[str, str, int, int, int | None]:
     """One seed of ``learner`` (a key of ``LEARNERS``): learn, then one greedy episode; its decisions."""
     learner, level, seed, problems = args
@@ -152,12 +158,10 @@ def greedy_seed(args: tuple[str, str, int, int]) -> tuple[str, str, int, int, in
         agent: Any = QLearning(env.observation_space, env.action_space, config=Q_CONFIG, seed=seed)
     elif learner == "xcs-exact":
         env = StateCode(gym.make(f"CoinRun-{level}-v0"))
-        agent = XCS(
-            env.observation_space, env.action_space, XCSConfig.thesis_coinrun().replace(p_hash=0.0), seed
-        )
+        agent = XCS(env.observation_space, env.action_space, xcs_preset(level).replace(p_hash=0.0), seed)
     else:
         env = HiddenBits(gym.make(f"CoinRun-{level}-v0"))
-        agent = XCS(env.observation_space, env.action_space, XCSConfig.thesis_coinrun(), seed)
+        agent = XCS(env.observation_space, env.action_space, xcs_preset(level), seed)
     agent.learn(env, problems)
     return learner, level, seed, problems, coin_decisions(env, agent, seed=10_000)
 
@@ -166,7 +170,10 @@ def moxcs_seed(args: tuple[str, int, int]) -> tuple[str, int, int]:
     """One seed of part 5: weights that reach their coin, weights counted."""
     level, seed, problems = args
     env = StateCode(gym.make(f"MOCoinRunStepVsReward-{level}-v0"))
-    cfg = MOXCSConfig.thesis_step_vs_reward().replace(p_hash=0.0, p_i=(60.0, -1.0))
+    preset = (
+        MOXCSConfig.thesis_step_vs_reward() if level == "Env1" else MOXCSConfig.thesis_step_vs_reward_env5()
+    )
+    cfg = preset.replace(p_hash=0.0, p_i=(60.0, -1.0))
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     agent.learn(env, problems)
     solved, counted, _rows = score_coins(env, agent, cfg.gamma)

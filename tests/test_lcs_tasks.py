@@ -46,7 +46,7 @@ def test_xcs_solves_coinrun_in_seven_decisions():
 
 @pytest.mark.slow
 @not_met(
-    "50.0 % on Env1, 59.1 % on Env5 (best variant, gamma 0.95: 68.8 / 98.8 %): Env1's far coin needs the same "
+    "63.6 % on Env1, 45.5 % on Env5 (best variant, gamma 0.95: 69.7 / 99.1 %): Env1's far coin needs the same "
     "aliased route (docs/agents/moxcs.md)"
 )
 def test_moxcs_reaches_both_step_vs_reward_coins():

@@ -166,5 +166,5 @@ def test_thesis_step_vs_reward_preset_round_trips_through_a_file(tmp_path):
     agent.learn(env, 3)
     agent.save(tmp_path / "a.json")
     loaded = MOXCS.load(tmp_path / "a.json")
-    assert loaded.config == cfg and loaded.config.epsilon_i == (0.0001, 0.001)
+    assert loaded.config == cfg and loaded.config.epsilon_i == (0.001, 0.0001)
     assert loaded.config.child_initial == "crossover"

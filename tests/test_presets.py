@@ -7,12 +7,17 @@ from __future__ import annotations
 
 import pytest
 
-from agents import MOXCSConfig, XCSConfig
+from agents import MOXCSConfig, ParetoXCSConfig, XCSConfig
 
 COINRUN = {"gamma": 0.9, "p_hash": 0.18, "mu": 0.04, "p_explore": 0.5, "theta_del": 200, "delta": 0.1,
            "theta_sub": 20, "chi": 0.8, "beta": 0.2, "alpha": 0.1, "nu": 5.0,
            "child_initial": "crossover"}  # fmt: skip
 """§5.4.1's settings shared by every chapter 5 experiment (ch_a on)."""
+THREE_WEIGHTS = {"n_weights": 3, "n_neighbours": 2}
+"""§5.6.1: "trained and tested by MOXCS with three different weights"; later sections inherit it."""
+MAZE = {"n": 6000, "chi": 0.8, "mu": 0.001, "epsilon_0": 0.05, "theta_del": 200, "theta_sub": 20,
+        "do_ga_subsumption": False, "theta_ga": 500}  # fmt: skip
+"""§3.4 and §4.3: the maze settings of chapters 3 and 4."""
 
 CASES = [
     (XCSConfig.thesis_coinrun, "§5.4.1 Env1",
@@ -26,33 +31,40 @@ CASES = [
      {"p_hash": 0.00001, "theta_mna": 3, "theta_ga": 8_000_000, "gamma": 0.99, "n": 4_000_000,
       "epsilon_i": 0.01, "f_i": 0.01, "p_i": 0.01, "mu": 0.04, "theta_del": 25, "theta_sub": 20,
       "child_initial": "error"}),
-    (MOXCSConfig.thesis_maze, "§4.3",
-     {"n": 6000, "chi": 0.8, "mu": 0.001, "epsilon_0": 0.05, "theta_del": 200, "theta_sub": 20,
-      "do_ga_subsumption": False, "theta_ga": 500, "n_weights": 11}),
-    (MOXCSConfig.thesis_dst, "§4.5.3", {"n": 6000, "gamma": 0.85, "theta_ga": 500}),
+    (ParetoXCSConfig.thesis_maze, "§3.4", MAZE),
+    (XCSConfig.thesis_dstc, "§4.5.3", MAZE),
+    (MOXCSConfig.thesis_maze, "§4.3", {**MAZE, "n_weights": 11}),
+    (MOXCSConfig.thesis_dstc, "§4.5.1", {**MAZE, "n_weights": 11}),
+    (MOXCSConfig.thesis_dst, "§4.5.3", {**MAZE, "gamma": 0.85}),
     (MOXCSConfig.thesis_action_bias, "§5.6.1",
-     {**COINRUN, "n": 80_000, "theta_ga": 20_000, "p_i": 20.0, "epsilon_i": 0.001, "f_i": 10.0}),
-    (MOXCSConfig.thesis_action_bias_generalisation_env1, "§5.7 train Env1", {"p_hash": 0.6, "n": 80_000}),
-    (MOXCSConfig.thesis_action_bias_generalisation_env5, "§5.7 train Env5", {"p_hash": 0.7, "n": 80_000}),
+     {**COINRUN, **THREE_WEIGHTS, "n": 80_000, "theta_ga": 20_000, "p_i": 20.0, "epsilon_i": 0.001,
+      "f_i": 10.0}),
+    (MOXCSConfig.thesis_action_bias_generalisation_env1, "§5.7 train Env1",
+     {**THREE_WEIGHTS, "p_hash": 0.6, "n": 80_000}),
+    (MOXCSConfig.thesis_action_bias_generalisation_env5, "§5.7 train Env5",
+     {**THREE_WEIGHTS, "p_hash": 0.7, "n": 80_000}),
+    # Step vs Reward and after: the thesis' first objective is time; SPEC's reward is [coin, time]
     (MOXCSConfig.thesis_step_vs_reward, "§5.6.2 Env1",
-     {**COINRUN, "n": 8_000_000, "theta_ga": 2000, "p_i": (0.2, 20.0), "epsilon_i": (0.0001, 0.001),
-      "f_i": (10.0, 10.0)}),
+     {**COINRUN, **THREE_WEIGHTS, "n": 8_000_000, "theta_ga": 2000, "p_i": (20.0, 0.2),
+      "epsilon_i": (0.001, 0.0001), "f_i": (10.0, 10.0)}),
     (MOXCSConfig.thesis_step_vs_reward_env5, "§5.6.2 Env5",
-     {**COINRUN, "n": 800_000, "theta_ga": 2000, "p_i": (0.3, 20.0), "epsilon_i": (0.000001, 0.001),
-      "f_i": (10.0, 10.0)}),
+     {**COINRUN, **THREE_WEIGHTS, "n": 800_000, "theta_ga": 2000, "p_i": (20.0, 0.3),
+      "epsilon_i": (0.001, 0.000001), "f_i": (10.0, 10.0)}),
     (MOXCSConfig.thesis_step_vs_reward_generalisation_env1, "§5.7 train Env1",
-     {"p_i": (0.2, 20.0), "epsilon_i": (0.00000001, 0.0005), "f_i": (10.0, 10.0), "gamma": 0.93,
-      "n": 8000, "theta_ga": 200_000, "p_hash": 0.7, "mu": 0.05}),
+     {**THREE_WEIGHTS, "p_i": (20.0, 0.2), "epsilon_i": (0.0005, 0.00000001), "f_i": (10.0, 10.0),
+      "gamma": 0.93, "n": 8000, "theta_ga": 200_000, "p_hash": 0.7, "mu": 0.05}),
     (MOXCSConfig.thesis_step_vs_reward_generalisation_env5, "§5.7 train Env5",
-     {"epsilon_i": (0.00000001, 0.0005), "gamma": 0.93, "n": 8_000_000, "theta_ga": 2000, "p_hash": 0.74,
+     {"epsilon_i": (0.0005, 0.00000001), "gamma": 0.93, "n": 8_000_000, "theta_ga": 2000, "p_hash": 0.74,
       "mu": 0.04}),
     (MOXCSConfig.thesis_jump_block, "§5.8.3 Jump Block",
-     {"n": 8000, "theta_ga": 200_000, "p_i": (0.2, 20.0), "epsilon_i": (0.0001, 0.001), "gamma": 0.9}),
+     {**THREE_WEIGHTS, "n": 8000, "theta_ga": 200_000, "p_i": (20.0, 0.2), "epsilon_i": (0.001, 0.0001),
+      "gamma": 0.9}),
     (MOXCSConfig.thesis_jump_left, "§5.8.3 Jump Left",
-     {"n": 80_000, "theta_ga": 20_000, "gamma": 0.93, "mu": 0.05, "p_i": (0.3, 20.0),
-      "f_i": (0.00000001, 0.0005)}),
+     {"n": 80_000, "theta_ga": 20_000, "gamma": 0.93, "mu": 0.05, "p_i": (20.0, 0.3),
+      "epsilon_i": (0.001, 0.000001), "f_i": (0.0005, 0.00000001)}),
     (MOXCSConfig.thesis_jump_left_generalisation, "§5.8.3 Jump Left, across levels",
-     {"n": 8000, "theta_ga": 20_000, "p_hash": 0.6, "epsilon_i": (0.2, 0.001), "f_i": (0.0001, 0.0005)}),
+     {"n": 8000, "theta_ga": 20_000, "p_hash": 0.6, "gamma": 0.9, "mu": 0.04, "p_i": (20.0, 0.3),
+      "epsilon_i": (0.001, 0.2), "f_i": (10.0, 0.0001)}),
     (MOXCSConfig.thesis_mountain_car, "§6.6 three weights",
      {"n": 80_000_000, "n_weights": 3, "theta_ga": 8_000_000, "gamma": 0.99, "child_initial": "error"}),
 ]  # fmt: skip

@@ -25,7 +25,7 @@ def _pareto_xcs_maze(maze: str, figure: str, distance: str, selection: str) -> E
         env_kwargs={"final_rewards": (1, 10)},
         agent="pareto-xcs",
         agent_config={"preset": "thesis_maze", "distance": distance, "selection": selection},
-        problems=3000,
+        problems=5000,  # §3.4: "evaluated for 5000 problem instances"
         name=f"ch3-maze{maze}-pareto-xcs-{selection.lower()}-{distance}",
         cite=f"thesis §3.4, {figure} (MO-XCS, {selection} with the {distance} distance)",
         thesis={"op": "fluctuates below 100 % (Fig 3.5-3.7)"},
@@ -63,7 +63,7 @@ for _maze, _figure in (("4", "Fig 3.5"), ("5", "Fig 3.6"), ("6", "Fig 3.7")):
 
 _add(_moxcs_maze("4", "Table 4.1 / Fig 4.4", "400", "800"))
 _add(_moxcs_maze("5", "Table 4.2", "550", "1300"))
-_add(_moxcs_maze("6", "Table 4.3", "550", "1200"))
+_add(_moxcs_maze("6", "Table 4.3", "550", "1250"))
 _add(
     _thesis(
         env_id="MODeepSeaTreasureCorridor-v0",
@@ -71,8 +71,11 @@ _add(
         agent_config={"preset": "thesis_dstc"},
         problems=3500,
         name="ch4-dstc-moxcs",
-        cite="thesis §4.5.1, Fig 4.11 (MOXCS on Deep Sea Treasure Corridor)",
-        thesis={"op": "100 % after 50 problems"},
+        cite="thesis §4.5.1 and §4.5.3, Fig 4.11, Fig 4.14 and Tables 4.4-4.6 (MOXCS on Deep Sea Treasure Corridor)",
+        thesis={
+            "op": "100 % after 50 problems",
+            "cardinality": "3-5 of 10 treasures (20, 100, 3000; 1200 or 2000 in some runs)",
+        },
     )
 )
 _add(
@@ -92,8 +95,32 @@ _add(
         problems=3500,
         gamma=0.85,
         name="ch4-dst-moxcs",
-        cite="thesis §4.5.2-4.5.3, Fig 4.12 and Tables 4.4-4.6 (MOXCS with integer conditions)",
-        thesis={"cardinality": "3-4 of 10 treasures found"},
+        cite="thesis §4.5.2, Fig 4.12 (MOXCS with integer conditions, min-max intervals)",
+        thesis={"thv_ratio": "optimal after 1200 problems", "op": "100 % after 50 problems"},
+    )
+)
+_add(
+    _thesis(
+        env_id="MODeepSeaTreasure-v0",
+        agent="pql",
+        problems=3500,
+        gamma=0.85,
+        name="ch4-dst-pql",
+        cite="thesis §4.5.2, Fig 4.12 (PQL baseline on Deep Sea Treasure)",
+        thesis={"thv_ratio": "optimal after about 400 problems", "op": "100 % after 100 problems"},
+    )
+)
+_add(
+    _thesis(
+        env_id="MODeepSeaTreasureCorridor-v0",
+        agent="xcs",
+        # §4.5.3 does not say how XCS's scalar reward is formed: the two objectives are summed
+        agent_config={"preset": "thesis_dstc", "scalarize_weights": (0.5, 0.5)},
+        problems=3000,
+        weights=((0.5, 0.5),),
+        name="ch4-dstc-xcs",
+        cite="thesis §4.5.3, Fig 4.13 (XCS on Deep Sea Treasure Corridor, 3000 problems: one policy)",
+        thesis={"cardinality": "one treasure, 1200, in every run"},
     )
 )
 _add(
@@ -178,7 +205,7 @@ for _env, _figures in (
             env_id=f"MOCoinRunStepVsReward-{_env}-v0",
             agent="moxcs",
             agent_config={"preset": f"thesis_step_vs_reward{_suffix}"},
-            problems=1000,
+            problems=2000,
             name=f"ch5-stepvsreward-{_env.lower()}-moxcs",
             cite=f"thesis §5.6.2, {_figures[2]} (Step vs Reward: which coin, how many steps)",
         )
@@ -189,7 +216,7 @@ for _env, _figures in (
             agent="moxcs",
             agent_config={"preset": "thesis_jump_left"},
             gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
-            problems=1000,
+            problems=100,  # "collected with 100 learning problems"
             name=f"ch5-jumpleft-{_env.lower()}-moxcs",
             cite="thesis §5.8.3, Fig 5.62-5.63 and Tables 5.6-5.7 (Jump Left)",
         )
@@ -206,7 +233,8 @@ for _train, _test, _xcs_figure, _mo_figures in (
             eval_env_id=f"CoinRun-{_test}-v0",
             agent="xcs",
             agent_config={"preset": f"thesis_coinrun_generalisation_{_suffix}"},
-            problems=300,
+            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
+            problems=500,  # the thesis discusses its curves up to 410 problems
             eval_every=10,
             name=f"ch5-coinrun-{_pair}-xcs",
             cite=f"thesis §5.5, {_xcs_figure} (XCS trained on {_train}, tested on {_test}: steps to the coin)",
@@ -243,12 +271,34 @@ for _train, _test, _xcs_figure, _mo_figures in (
             eval_env_id=f"MOCoinRunJumpLeft-{_test}-v0",
             agent="moxcs",
             agent_config={"preset": "thesis_jump_left_generalisation"},
-            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
-            problems=1000,
+            problems=100,
             name=f"ch5-jumpleft-{_pair}-moxcs",
-            cite=f"thesis §5.8.3, Fig 5.62-5.63 (Jump Left learned on {_train}, tested on {_test})",
+            cite=f"thesis §5.8.3, Fig 5.62-5.63 and Tables 5.6-5.7 (Jump Left learned on {_train}, tested on {_test})",
         )
     )
+# §5.8.2, Table 5.4 and Figs 5.54-5.57: Step vs Reward with four pairs of N and theta_GA, on the same
+# level (the §5.6.2 presets) and across levels (the §5.7 ones).
+for _train, _test in (("Env1", "Env1"), ("Env5", "Env5"), ("Env1", "Env5"), ("Env5", "Env1")):
+    _same = _train == _test
+    _pair = _train.lower() if _same else f"train-{_train.lower()}-test-{_test.lower()}"
+    _preset = (
+        f"thesis_step_vs_reward{'' if _train == 'Env1' else '_env5'}"
+        if _same
+        else (f"thesis_step_vs_reward_generalisation_{_train.lower()}")
+    )
+    for _n, _theta in ((8000, 200_000), (80_000, 20_000), (800_000, 2000), (8_000_000, 2000)):
+        _add(
+            _thesis(
+                env_id=f"MOCoinRunStepVsReward-{_train}-v0",
+                eval_env_id=None if _train == _test else f"MOCoinRunStepVsReward-{_test}-v0",
+                agent="moxcs",
+                agent_config={"preset": _preset, "n": _n, "theta_ga": _theta},
+                problems=2000,
+                gamma=0.9 if _same else 0.93,  # the preset's
+                name=f"ch5-popvsga-{_pair}-n{_n}-ga{_theta}-moxcs",
+                cite=f"thesis §5.8.2, Table 5.4 and Figs 5.54-5.57 (Population vs GA, N {_n:,}: theta_GA {_theta:,})",
+            )
+        )
 # Table 5.5: trained and tested on each block position, and across them.
 for _train, _test in (("Block4", "Block4"), ("Block7", "Block7"), ("Block4", "Block7"), ("Block7", "Block4")):
     _pair = _train.lower() if _train == _test else f"train-{_train.lower()}-test-{_test.lower()}"
