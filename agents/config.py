@@ -24,6 +24,22 @@ def _values(value: Any) -> tuple[Any, ...]:
     return value if isinstance(value, tuple) else (value,)
 
 
+_COINRUN = {"theta_ga": 2000, "gamma": 0.9, "p_hash": 0.18, "mu": 0.04, "p_explore": 0.5, "alpha": 0.1,
+            "nu": 5.0, "beta": 0.2, "theta_del": 200, "delta": 0.1, "theta_sub": 20, "chi": 0.8,
+            "selection": "roulette", "child_initial": "crossover"}  # fmt: skip
+"""Thesis §5.4.1's settings, which every chapter 5 preset (XCS and MOXCS) starts from: "the number of
+actions and the minimum number of elements in the match set ... is 7, the probability of the system
+exploring the environment is 0.5, alpha and nu ... 0.1 and 5, ... beta is 0.2, theta_del = 200, delta
+0.1, theta_sub = 20, crossover rate ... 0.8", theta_GA 2000, gamma 0.9, P_# 0.18, mu 0.04 and `ch_a`
+(``child_initial="crossover"``); roulette selection as in Butz & Wilson."""
+
+_THREE_WEIGHTS = {"n_weights": 3, "n_neighbours": 2, "neighbour_update": True}
+"""MOXCS in chapter 5: three weights, [0, 1], [0.5, 0.5] and [1, 0] (§5.6.1: "trained and tested by
+MOXCS with three different weights"; §5.6.2 and after inherit "the parameters of MOXCS" of §5.6.1). The
+thesis names no neighbourhood: T = 2, each weight and its nearest, as for Mountain Car. The Tchebycheff
+neighbour update of §4.2.1 is on, as in every MOXCS preset."""
+
+
 def _check(config: Any) -> None:
     """Shared validation: raise ``ValueError`` naming the first field out of range."""
     c = config
@@ -144,10 +160,7 @@ class XCSConfig:
         N = 8,000,000 (the arrays grow only as classifiers arrive). The thesis' `ifG` = false (in Env1,
         deletion spares the last classifier of an action) is not implemented: deletion is always the
         canonical one, its `ifG` = true."""
-        return cls(n=8_000_000, theta_ga=2000, gamma=0.9, p_hash=0.18, mu=0.04, p_i=20.0,
-                   epsilon_i=0.001, f_i=10.0, p_explore=0.5, alpha=0.1, nu=5.0, beta=0.2,
-                   theta_del=200, delta=0.1, theta_sub=20, chi=0.8, selection="roulette",
-                   child_initial="crossover")  # fmt: skip
+        return cls(**_COINRUN, n=8_000_000, p_i=20.0, epsilon_i=0.001, f_i=10.0)
 
     @classmethod
     def thesis_coinrun_env5(cls) -> XCSConfig:
@@ -322,11 +335,6 @@ class MOXCSConfig:
         """Thesis §4.5.1 (Deep Sea Treasure Corridor, binary inputs): the §4.3 settings."""
         return cls.thesis_maze()
 
-    # Chapter 5. The thesis trains three weights, [0, 1], [0.5, 0.5] and [1, 0] (§5.6.1: "trained and
-    # tested by MOXCS with three different weights"; §5.6.2 and after inherit "the parameters of
-    # MOXCS" of §5.6.1). It states no neighbourhood: T = 2, each weight and its nearest, as for
-    # Mountain Car.
-
     @classmethod
     def thesis_action_bias(cls) -> MOXCSConfig:
         """Thesis §5.6.1 (CoinRun Action Bias, Env1 and Env5): three weights, the §5.4.1 values (gamma
@@ -334,10 +342,8 @@ class MOXCSConfig:
         20,000 and p_I, eps_I, F_I = 20, 0.001, 10 for both objectives. (The thesis lists "the error,
         fitness, prediction ... 20, 0.001 and 10"; read in §5.4.1's order, prediction, error, fitness,
         as an initial error of 20 would make every new classifier inaccurate.)"""
-        return cls(n=80_000, n_weights=3, n_neighbours=2, theta_ga=20_000, gamma=0.9, p_hash=0.18,
-                   mu=0.04, p_i=20.0, epsilon_i=0.001, f_i=10.0, p_explore=0.5, theta_del=200,
-                   delta=0.1, theta_sub=20, chi=0.8, selection="roulette", neighbour_update=True,
-                   child_initial="crossover")  # fmt: skip
+        return cls(**{**_COINRUN, "theta_ga": 20_000}, **_THREE_WEIGHTS, n=80_000, p_i=20.0,
+                   epsilon_i=0.001, f_i=10.0)  # fmt: skip
 
     @classmethod
     def thesis_action_bias_generalisation_env1(cls) -> MOXCSConfig:
@@ -359,10 +365,8 @@ class MOXCSConfig:
         steps ... and to maximize the long-term payoff") and the chapter summary name steps first (only
         §5.2.2 names the coin first). The tuples here are in SPEC's reward order, [coin, time]:
         ``p_i=(20, 0.2)``, optimistic on the coin."""
-        return cls(n=8_000_000, n_weights=3, n_neighbours=2, theta_ga=2000, gamma=0.9, p_hash=0.18,
-                   mu=0.04, p_i=(20.0, 0.2), epsilon_i=(0.001, 0.0001), f_i=(10.0, 10.0),
-                   p_explore=0.5, theta_del=200, delta=0.1, theta_sub=20, chi=0.8,
-                   selection="roulette", neighbour_update=True, child_initial="crossover")  # fmt: skip
+        return cls(**_COINRUN, **_THREE_WEIGHTS, n=8_000_000, p_i=(20.0, 0.2), epsilon_i=(0.001, 0.0001),
+                   f_i=(10.0, 10.0))  # fmt: skip
 
     @classmethod
     def thesis_step_vs_reward_env5(cls) -> MOXCSConfig:
