@@ -87,29 +87,27 @@ _add(
         cite="thesis §4.5.1, Fig 4.11 (PQL baseline on Deep Sea Treasure Corridor)",
     )
 )
-_add(
-    _thesis(
-        env_id="MODeepSeaTreasure-v0",
-        agent="moxcs",
-        agent_config={"preset": "thesis_dst"},  # learns at gamma 0.85, as it is scored
-        problems=3500,
-        gamma=0.85,
-        name="ch4-dst-moxcs",
-        cite="thesis §4.5.2, Fig 4.12 (MOXCS with integer conditions, min-max intervals)",
-        thesis={"thv_ratio": "optimal after 1200 problems", "op": "100 % after 50 problems"},
+# §4.5.2, Fig 4.12: MOXCS with integer conditions (min-max intervals) and the PQL baseline, gamma 0.85
+for _agent, _config, _figures in (
+    (
+        "moxcs",
+        {"preset": "thesis_dst"},
+        {"thv_ratio": "optimal after 1200 problems", "op": "100 % after 50 problems"},
+    ),
+    ("pql", {}, {"thv_ratio": "optimal after about 400 problems", "op": "100 % after 100 problems"}),
+):
+    _add(
+        _thesis(
+            env_id="MODeepSeaTreasure-v0",
+            agent=_agent,
+            agent_config=_config,  # MOXCS's preset learns at 0.85, as it is scored
+            problems=3500,
+            gamma=0.85,
+            name=f"ch4-dst-{_agent}",
+            cite=f"thesis §4.5.2, Fig 4.12 ({_agent.upper()} on Deep Sea Treasure)",
+            thesis=_figures,
+        )
     )
-)
-_add(
-    _thesis(
-        env_id="MODeepSeaTreasure-v0",
-        agent="pql",
-        problems=3500,
-        gamma=0.85,
-        name="ch4-dst-pql",
-        cite="thesis §4.5.2, Fig 4.12 (PQL baseline on Deep Sea Treasure)",
-        thesis={"thv_ratio": "optimal after about 400 problems", "op": "100 % after 100 problems"},
-    )
-)
 _add(
     _thesis(
         env_id="MODeepSeaTreasureCorridor-v0",
@@ -171,132 +169,110 @@ _add(
         thesis={"op": "below 100 %: the same view needs different actions"},
     )
 )
-# §5.4 and §5.6: learned and tested on the same level; the presets are named for the level they learn in.
-for _env, _figures in (
-    ("Env1", ("Fig 5.12", "Fig 5.16, 5.18, 5.22", "Fig 5.26, 5.28, 5.30, 5.32")),
-    ("Env5", ("Fig 5.13", "Fig 5.17, 5.19, 5.23", "Fig 5.27, 5.29, 5.31, 5.33")),
-):
-    _suffix = "" if _env == "Env1" else "_env5"
+# Chapter 5 on CoinRun, learned and tested on the same level (§5.4, §5.6) or learned on one level and
+# tested on the other (§5.5, §5.7): the citations of XCS, Action Bias and Step vs Reward for each pair.
+_CHAPTER_5 = {
+    ("Env1", "Env1"): (
+        "§5.4, Fig 5.12",
+        "§5.6.1, Fig 5.16, 5.18, 5.22",
+        "§5.6.2, Fig 5.26, 5.28, 5.30, 5.32",
+    ),
+    ("Env5", "Env5"): (
+        "§5.4, Fig 5.13",
+        "§5.6.1, Fig 5.17, 5.19, 5.23",
+        "§5.6.2, Fig 5.27, 5.29, 5.31, 5.33",
+    ),
+    ("Env1", "Env5"): (
+        "§5.5, Fig 5.14",
+        "§5.7.1, Fig 5.34, 5.36, 5.38",
+        "§5.7.2, Fig 5.40, 5.42, 5.44, 5.46",
+    ),
+    ("Env5", "Env1"): (
+        "§5.5, Fig 5.15",
+        "§5.7.1, Fig 5.35, 5.37, 5.39",
+        "§5.7.2, Fig 5.41, 5.43, 5.45, 5.47",
+    ),
+}
+
+
+def _coinrun(task: str, train: str, test: str, **fields) -> Experiment:
+    """A chapter 5 experiment learned on the ``train`` level of ``task`` and scored on the ``test`` one."""
+    return _thesis(
+        env_id=f"{task}-{train}-v0", eval_env_id=None if train == test else f"{task}-{test}-v0", **fields
+    )
+
+
+for (_train, _test), (_xcs_cite, _bias_cite, _svr_cite) in _CHAPTER_5.items():
+    _same = _train == _test
+    _pair = _train.lower() if _same else f"train-{_train.lower()}-test-{_test.lower()}"
+    _where = f"on {_train}" if _same else f"learned on {_train}, tested on {_test}"
+    # a preset is named for the level it learns in (no suffix: Env1), or for its generalisation run
+    _suffix = ("" if _train == "Env1" else "_env5") if _same else f"_generalisation_{_train.lower()}"
+    _gamma = 0.9 if _same else 0.93  # the generalisation presets learn at 0.93: returns are scored so
+    _bias_suffix = "" if _same else _suffix
+
     _add(
-        _thesis(
-            env_id=f"CoinRun-{_env}-v0",
+        _coinrun(
+            "CoinRun",
+            _train,
+            _test,
             agent="xcs",
             agent_config={"preset": f"thesis_coinrun{_suffix}"},
-            problems=300,
-            eval_every=10,
-            name=f"ch5-coinrun-{_env.lower()}-xcs",
-            cite=f"thesis §5.4, {_figures[0]} (single-objective CoinRun, steps to the coin)",
-        )
-    )
-    _add(
-        _thesis(
-            env_id=f"MOCoinRun-{_env}-v0",
-            agent="moxcs",
-            agent_config={"preset": "thesis_action_bias"},
-            problems=200,
-            eval_every=10,
-            weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
-            name=f"ch5-actionbias-{_env.lower()}-moxcs",
-            cite=f"thesis §5.6.1, {_figures[1]} (Action Bias: steps and right-jumps per weight)",
-        )
-    )
-    _add(
-        _thesis(
-            env_id=f"MOCoinRunStepVsReward-{_env}-v0",
-            agent="moxcs",
-            agent_config={"preset": f"thesis_step_vs_reward{_suffix}"},
-            problems=2000,
-            name=f"ch5-stepvsreward-{_env.lower()}-moxcs",
-            cite=f"thesis §5.6.2, {_figures[2]} (Step vs Reward: which coin, how many steps)",
-        )
-    )
-    _add(
-        _thesis(
-            env_id=f"MOCoinRunJumpLeft-{_env}-v0",
-            agent="moxcs",
-            agent_config={"preset": "thesis_jump_left"},
-            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
-            problems=100,  # "collected with 100 learning problems"
-            name=f"ch5-jumpleft-{_env.lower()}-moxcs",
-            cite="thesis §5.8.3, Fig 5.62-5.63 and Tables 5.6-5.7 (Jump Left)",
-        )
-    )
-# §5.5 and §5.7: generalisation, learned on one level and tested on the other.
-for _train, _test, _xcs_figure, _mo_figures in (
-    ("Env1", "Env5", "Fig 5.14", ("Fig 5.34, 5.36, 5.38", "Fig 5.40, 5.42, 5.44, 5.46")),
-    ("Env5", "Env1", "Fig 5.15", ("Fig 5.35, 5.37, 5.39", "Fig 5.41, 5.43, 5.45, 5.47")),
-):
-    _suffix, _pair = _train.lower(), f"train-{_train.lower()}-test-{_test.lower()}"
-    _add(
-        _thesis(
-            env_id=f"CoinRun-{_train}-v0",
-            eval_env_id=f"CoinRun-{_test}-v0",
-            agent="xcs",
-            agent_config={"preset": f"thesis_coinrun_generalisation_{_suffix}"},
-            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
-            problems=500,  # the thesis discusses its curves up to 410 problems
+            gamma=_gamma,
+            problems=300 if _same else 500,  # §5.5 discusses its curves up to 410 problems
             eval_every=10,
             name=f"ch5-coinrun-{_pair}-xcs",
-            cite=f"thesis §5.5, {_xcs_figure} (XCS trained on {_train}, tested on {_test}: steps to the coin)",
+            cite=f"thesis {_xcs_cite} (XCS {_where}: steps to the coin)",
         )
     )
     _add(
-        _thesis(
-            env_id=f"MOCoinRun-{_train}-v0",
-            eval_env_id=f"MOCoinRun-{_test}-v0",
+        _coinrun(
+            "MOCoinRun",
+            _train,
+            _test,
             agent="moxcs",
-            agent_config={"preset": f"thesis_action_bias_generalisation_{_suffix}"},
+            agent_config={"preset": f"thesis_action_bias{_bias_suffix}"},
             problems=200,
             eval_every=10,
             weights=((1.0, 0.0), (0.5, 0.5), (0.0, 1.0)),
             name=f"ch5-actionbias-{_pair}-moxcs",
-            cite=f"thesis §5.7.1, {_mo_figures[0]} (Action Bias learned on {_train}, tested on {_test})",
+            cite=f"thesis {_bias_cite} (Action Bias {_where}: steps and right-jumps per weight)",
         )
     )
     _add(
-        _thesis(
-            env_id=f"MOCoinRunStepVsReward-{_train}-v0",
-            eval_env_id=f"MOCoinRunStepVsReward-{_test}-v0",
+        _coinrun(
+            "MOCoinRunJumpLeft",
+            _train,
+            _test,
             agent="moxcs",
-            agent_config={"preset": f"thesis_step_vs_reward_generalisation_{_suffix}"},
-            gamma=0.93,  # the preset learns at 0.93, so the returns are scored with it
-            problems=2000,
-            name=f"ch5-stepvsreward-{_pair}-moxcs",
-            cite=f"thesis §5.7.2, {_mo_figures[1]} (Step vs Reward learned on {_train}, tested on {_test})",
-        )
-    )
-    _add(
-        _thesis(
-            env_id=f"MOCoinRunJumpLeft-{_train}-v0",
-            eval_env_id=f"MOCoinRunJumpLeft-{_test}-v0",
-            agent="moxcs",
-            agent_config={"preset": "thesis_jump_left_generalisation"},
-            problems=100,
+            agent_config={"preset": "thesis_jump_left" if _same else "thesis_jump_left_generalisation"},
+            gamma=0.93 if _same else 0.9,  # the preset's
+            problems=100,  # "collected with 100 learning problems"
             name=f"ch5-jumpleft-{_pair}-moxcs",
-            cite=f"thesis §5.8.3, Fig 5.62-5.63 and Tables 5.6-5.7 (Jump Left learned on {_train}, tested on {_test})",
+            cite=f"thesis §5.8.3, Fig 5.62-5.63 and Tables 5.6-5.7 (Jump Left {_where})",
         )
     )
-# §5.8.2, Table 5.4 and Figs 5.54-5.57: Step vs Reward with four pairs of N and theta_GA, on the same
-# level (the §5.6.2 presets) and across levels (the §5.7 ones).
-for _train, _test in (("Env1", "Env1"), ("Env5", "Env5"), ("Env1", "Env5"), ("Env5", "Env1")):
-    _same = _train == _test
-    _pair = _train.lower() if _same else f"train-{_train.lower()}-test-{_test.lower()}"
-    _preset = (
-        f"thesis_step_vs_reward{'' if _train == 'Env1' else '_env5'}"
-        if _same
-        else (f"thesis_step_vs_reward_generalisation_{_train.lower()}")
-    )
-    for _n, _theta in ((8000, 200_000), (80_000, 20_000), (800_000, 2000), (8_000_000, 2000)):
+    # §5.6.2 / §5.7.2 with the preset's N and theta_GA, then §5.8.2's Population vs GA (Table 5.4 and
+    # Figs 5.54-5.57): the same runs with four pairs of N and theta_GA.
+    for _n, _theta in ((None, None), (8000, 200_000), (80_000, 20_000), (800_000, 2000), (8_000_000, 2000)):
+        _sizes = {} if _n is None else {"n": _n, "theta_ga": _theta}
         _add(
-            _thesis(
-                env_id=f"MOCoinRunStepVsReward-{_train}-v0",
-                eval_env_id=None if _train == _test else f"MOCoinRunStepVsReward-{_test}-v0",
+            _coinrun(
+                "MOCoinRunStepVsReward",
+                _train,
+                _test,
                 agent="moxcs",
-                agent_config={"preset": _preset, "n": _n, "theta_ga": _theta},
+                agent_config={"preset": f"thesis_step_vs_reward{_suffix}", **_sizes},
+                gamma=_gamma,
                 problems=2000,
-                gamma=0.9 if _same else 0.93,  # the preset's
-                name=f"ch5-popvsga-{_pair}-n{_n}-ga{_theta}-moxcs",
-                cite=f"thesis §5.8.2, Table 5.4 and Figs 5.54-5.57 (Population vs GA, N {_n:,}: theta_GA {_theta:,})",
+                name=f"ch5-stepvsreward-{_pair}-moxcs"
+                if _n is None
+                else f"ch5-popvsga-{_pair}-n{_n}-ga{_theta}-moxcs",
+                cite=(
+                    f"thesis {_svr_cite} (Step vs Reward {_where}: which coin, how many steps)"
+                    if _n is None
+                    else f"thesis §5.8.2, Table 5.4 and Figs 5.54-5.57 (Population vs GA {_where}, N {_n:,}: theta_GA {_theta:,})"
+                ),
             )
         )
 # Table 5.5: trained and tested on each block position, and across them.
