@@ -24,6 +24,26 @@ def _values(value: Any) -> tuple[Any, ...]:
     return value if isinstance(value, tuple) else (value,)
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _check_initial_values(config: Any, per_objective: bool) -> None:
+    """``p_i``, ``epsilon_i`` and ``f_i``: a finite number each, or (``per_objective``, MOXCS) a non-empty
+    tuple of them, one per objective; a list (from a saved file's JSON) becomes a tuple."""
+    for name in ("p_i", "epsilon_i", "f_i"):
+        value = getattr(config, name)
+        if per_objective and isinstance(value, list | tuple):
+            if not (value and all(_is_number(v) for v in value)):
+                raise ValueError(
+                    f"{type(config).__name__}.{name} must be a number or a tuple of numbers, got {value!r}"
+                )
+            object.__setattr__(config, name, tuple(float(v) for v in value))
+        elif not _is_number(value):
+            kind = "a finite number or a tuple of them" if per_objective else "a finite number"
+            raise ValueError(f"{type(config).__name__}.{name} must be {kind}, got {value!r}")
+
+
 _COINRUN = {"theta_ga": 2000, "gamma": 0.9, "p_hash": 0.18, "mu": 0.04, "p_explore": 0.5, "alpha": 0.1,
             "nu": 5.0, "beta": 0.2, "theta_del": 200, "delta": 0.1, "theta_sub": 20, "chi": 0.8,
             "selection": "roulette", "child_initial": "crossover"}  # fmt: skip
@@ -136,10 +156,7 @@ class XCSConfig:
     """Alternate each explore problem with an exploit (test) problem, recorded in the history."""
 
     def __post_init__(self) -> None:
-        for name in ("p_i", "epsilon_i", "f_i"):  # one objective: a number (MOXCSConfig takes tuples)
-            value = getattr(self, name)
-            if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)):
-                raise ValueError(f"XCSConfig.{name} must be a finite number, got {value!r}")
+        _check_initial_values(self, per_objective=False)  # one objective: MOXCSConfig takes tuples
         _check(self)
 
     def replace(self, **changes: Any) -> XCSConfig:
@@ -292,14 +309,7 @@ class MOXCSConfig:
     """Alternate each explore problem with an exploit (test) problem for one weight (cycling)."""
 
     def __post_init__(self) -> None:
-        for name in ("p_i", "epsilon_i", "f_i"):
-            value = getattr(self, name)
-            if isinstance(value, list | tuple):
-                if not (value and all(isinstance(v, numbers.Real) and math.isfinite(v) for v in value)):
-                    raise ValueError(
-                        f"MOXCSConfig.{name} must be a number or a tuple of numbers, got {value!r}"
-                    )
-                object.__setattr__(self, name, tuple(float(v) for v in value))  # lists from a saved file
+        _check_initial_values(self, per_objective=True)
         _check(self)
         if not (isinstance(self.n_weights, int) and self.n_weights >= 1):
             raise ValueError(f"MOXCSConfig.n_weights is out of range: {self.n_weights!r}")

@@ -107,7 +107,10 @@ class ParetoXCSConfig:
     """Alternate each explore problem with an exploit (test) problem (A1/A2 greedy, no learning)."""
 
     def __post_init__(self) -> None:
-        core_config(self)  # the XCS fields, validated by XCSConfig
+        try:
+            core_config(self)  # the XCS fields, validated by XCSConfig
+        except ValueError as error:  # name this class, not the core's view of it
+            raise ValueError(str(error).replace("XCSConfig.", "ParetoXCSConfig.", 1)) from None
         checks = (
             ("distance", self.distance in DISTANCES),
             ("selection", self.selection in ACTION_SELECTIONS),

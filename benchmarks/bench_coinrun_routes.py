@@ -38,10 +38,15 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from bench_lcs_tasks import coin_decisions, score_coins  # the same greedy scoring as the issue-5 tasks
+from bench_lcs_tasks import (  # the same presets and greedy scoring as the issue-5 tasks
+    MOXCS_PRESETS,
+    XCS_PRESETS,
+    coin_decisions,
+    score_coins,
+)
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
-from agents import MOXCS, XCS, MOXCSConfig, QLearning, QLearningConfig, XCSConfig
+from agents import MOXCS, XCS, QLearning, QLearningConfig
 from mo_lcs_envs.envs.coinrun import engine as eng
 
 LEVELS = ("Env1", "Env5")
@@ -145,11 +150,6 @@ class StateCode(gym.ObservationWrapper):
         return np.array([(observation >> k) & 1 for k in range(self.BITS)], dtype=np.int8)
 
 
-def xcs_preset(level: str) -> XCSConfig:
-    """The §5.4.1 preset of the level."""
-    return XCSConfig.thesis_coinrun() if level == "Env1" else XCSConfig.thesis_coinrun_env5()
-
-
 def greedy_seed(args: tuple[str, str, int, int]) -> tuple[str, str, int, int, int | None]:
     """One seed of ``learner`` (a key of ``LEARNERS``): learn, then one greedy episode; its decisions."""
     learner, level, seed, problems = args
@@ -158,10 +158,10 @@ def greedy_seed(args: tuple[str, str, int, int]) -> tuple[str, str, int, int, in
         agent: Any = QLearning(env.observation_space, env.action_space, config=Q_CONFIG, seed=seed)
     elif learner == "xcs-exact":
         env = StateCode(gym.make(f"CoinRun-{level}-v0"))
-        agent = XCS(env.observation_space, env.action_space, xcs_preset(level).replace(p_hash=0.0), seed)
+        agent = XCS(env.observation_space, env.action_space, XCS_PRESETS[level]().replace(p_hash=0.0), seed)
     else:
         env = HiddenBits(gym.make(f"CoinRun-{level}-v0"))
-        agent = XCS(env.observation_space, env.action_space, xcs_preset(level), seed)
+        agent = XCS(env.observation_space, env.action_space, XCS_PRESETS[level](), seed)
     agent.learn(env, problems)
     return learner, level, seed, problems, coin_decisions(env, agent, seed=10_000)
 
@@ -170,10 +170,7 @@ def moxcs_seed(args: tuple[str, int, int]) -> tuple[str, int, int]:
     """One seed of part 5: weights that reach their coin, weights counted."""
     level, seed, problems = args
     env = StateCode(gym.make(f"MOCoinRunStepVsReward-{level}-v0"))
-    preset = (
-        MOXCSConfig.thesis_step_vs_reward() if level == "Env1" else MOXCSConfig.thesis_step_vs_reward_env5()
-    )
-    cfg = preset.replace(p_hash=0.0, p_i=(60.0, -1.0))
+    cfg = MOXCS_PRESETS[level]().replace(p_hash=0.0, p_i=(60.0, -1.0))
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     agent.learn(env, problems)
     solved, counted, _rows = score_coins(env, agent, cfg.gamma)

@@ -71,6 +71,12 @@ MC_MAX_STEPS = 1000
 MC_TARGET_SEEDS = 8
 
 
+XCS_PRESETS = {"Env1": XCSConfig.thesis_coinrun, "Env5": XCSConfig.thesis_coinrun_env5}
+"""The §5.4.1 preset of each CoinRun level."""
+MOXCS_PRESETS = {"Env1": MOXCSConfig.thesis_step_vs_reward, "Env5": MOXCSConfig.thesis_step_vs_reward_env5}
+"""The §5.6.2 preset of each Step vs Reward level."""
+
+
 def _config(base: Any, overrides: dict[str, Any]) -> Any:
     return base.replace(**overrides) if overrides else base
 
@@ -90,8 +96,7 @@ def coin_decisions(env: gym.Env, agent: Any, seed: int) -> int | None:
 def coinrun_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
     """One seed: learn ``problems`` problems, then ``tests`` greedy episodes from the start."""
     env = gym.make(f"CoinRun-{level}-v0")
-    preset = XCSConfig.thesis_coinrun() if level == "Env1" else XCSConfig.thesis_coinrun_env5()
-    agent = XCS(env.observation_space, env.action_space, _config(preset, overrides), seed)
+    agent = XCS(env.observation_space, env.action_space, _config(XCS_PRESETS[level](), overrides), seed)
     t0 = time.perf_counter()
     agent.learn(env, problems)
     decisions, solved = [], 0
@@ -147,10 +152,7 @@ def coinrun_moxcs_seed(level: str, seed: int, overrides: dict[str, Any], problem
     """One seed: learn, then one greedy episode per evaluation weight; which coin each reaches."""
     env_id = f"MOCoinRunStepVsReward-{level}-v0"
     env = gym.make(env_id)
-    preset = (
-        MOXCSConfig.thesis_step_vs_reward() if level == "Env1" else MOXCSConfig.thesis_step_vs_reward_env5()
-    )
-    cfg = _config(preset, overrides)
+    cfg = _config(MOXCS_PRESETS[level](), overrides)
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
     t0 = time.perf_counter()
     agent.learn(env, problems)

@@ -398,7 +398,7 @@ def test_every_thesis_experiment_builds_its_agent_config():
     from mo_lcs_envs.benchmark import agents_registry, runner, thesis
 
     for name, experiment in thesis.EXPERIMENTS.items():
-        if not agents_registry.is_available(experiment.agent) or "preset" not in experiment.agent_config:
+        if not agents_registry.is_available(experiment.agent):
             continue
         env, values = runner.make_learning_env(experiment)  # takes the harness' own keys out
         env.close()

@@ -457,24 +457,37 @@ def test_ga_children_hand_values():
 
 
 @pytest.mark.parametrize(
-    ("child_initial", "eps", "fit"),
-    [("averaged", 2.0, 0.05), ("crossover", 0.25, 7.0), ("error", 0.25, 0.05)],
+    ("child_initial", "chi", "p", "eps", "fit"),
+    [
+        ("averaged", 1.0, [15.0, 15.0], [2.0, 2.0], [0.05, 0.05]),
+        ("crossover", 1.0, [15.0, 15.0], [0.25, 0.25], [7.0, 7.0]),
+        ("error", 1.0, [15.0, 15.0], [0.25, 0.25], [0.05, 0.05]),
+        # no crossover: ch_a leaves each child its parent's values, §6.4's rule still resets the error
+        ("averaged", 0.0, [10.0, 20.0], [1.0, 3.0], [0.04, 0.06]),
+        ("crossover", 0.0, [10.0, 20.0], [1.0, 3.0], [0.04, 0.06]),
+        ("error", 0.0, [10.0, 20.0], [0.25, 0.25], [0.04, 0.06]),
+    ],
 )
-def test_ga_child_initial_values(child_initial, eps, fit):
+def test_ga_child_initial_values(child_initial, chi, p, eps, fit):
     """``child_initial``: the parents' averages (Butz & Wilson), thesis §5.4.1's ``ch_a`` (a child of
     crossover starts from eps_I and F_I), or §6.4's (every child starts from eps_I)."""
-    cfg = XCSConfig(n=100, theta_ga=10, chi=1.0, mu=0.0, do_ga_subsumption=False, selection="roulette",
+    cfg = XCSConfig(n=100, theta_ga=10, chi=chi, mu=1.0, do_ga_subsumption=False, selection="roulette",
                     epsilon_i=0.25, f_i=7.0, child_initial=child_initial)  # fmt: skip
     core = make_core(spaces.MultiBinary(4), n_actions=2, config=cfg)
     a = add(core, "1###", p=10.0, eps=1.0, fit=0.4, asz=2.0)
     b = add(core, "#0##", p=20.0, eps=3.0, fit=0.6, asz=2.0)
     core.t = 11
-    core.rng = ScriptedRNG(randoms=[0.1, 0.9, 0.5, 0.2, 0.99] + [0.9] * 10)  # as in the test above
+    # roulette 0.1 -> a, 0.9 -> b; the crossover draw 0.5 (< chi 1, not < chi 0) and, after a crossover,
+    # its two points; then each child's draws for mutation (mu = 1: the action always changes, so a
+    # child never equals its parent and is inserted as a new classifier).
+    draws = [0.1, 0.9, 0.5] + ([0.2, 0.99] if chi else []) + [0.9] * 40
+    core.rng = ScriptedRNG(randoms=draws)
     core.run_ga(np.array([a, b]), np.array([1, 0, 1, 1]))
     kids = [s for s in core.pop.active() if s not in (a, b)]
-    assert len(kids) == 2 and all(core.pop.p[s, 0] == 15.0 for s in kids)
-    assert [core.pop.eps[s, 0] for s in kids] == [eps, eps]
-    assert [core.pop.fit[s, 0] for s in kids] == pytest.approx([fit, fit])
+    assert len(kids) == 2
+    assert [core.pop.p[s, 0] for s in kids] == p
+    assert [core.pop.eps[s, 0] for s in kids] == eps
+    assert [core.pop.fit[s, 0] for s in kids] == pytest.approx(fit)
     with pytest.raises(ValueError, match="child_initial"):
         XCSConfig(child_initial="reset")
 

@@ -168,3 +168,13 @@ def test_thesis_step_vs_reward_preset_round_trips_through_a_file(tmp_path):
     loaded = MOXCS.load(tmp_path / "a.json")
     assert loaded.config == cfg and loaded.config.epsilon_i == (0.001, 0.0001)
     assert loaded.config.child_initial == "crossover"
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("p_i", float("nan")), ("p_i", "0.1"), ("epsilon_i", float("inf")), ("f_i", True), ("f_i", (True, 1.0)),
+     ("epsilon_i", np.array([0.1, 0.2])), ("p_i", ())],
+)  # fmt: skip
+def test_initial_values_must_be_finite_numbers(name, value):
+    with pytest.raises(ValueError, match=f"MOXCSConfig.{name} must be"):
+        MOXCSConfig(**{name: value})

@@ -284,3 +284,11 @@ def test_the_harness_builds_it():
     )
     assert isinstance(agent, ParetoXCS)
     assert (agent.config.distance, agent.config.selection, agent.config.n) == ("complete", "A1", 6000)
+
+
+def test_config_errors_name_the_pareto_config():
+    """ParetoXCSConfig's XCS fields are validated by XCSConfig; the error still names ParetoXCSConfig."""
+    with pytest.raises(ValueError, match=r"^ParetoXCSConfig\.p_i must be a finite number"):
+        ParetoXCSConfig(p_i=(1.0, 2.0))
+    with pytest.raises(ValueError, match=r"^ParetoXCSConfig\.beta is out of range"):
+        ParetoXCSConfig(beta=2.0)

@@ -30,7 +30,8 @@ HASH = 2  # the gene of a don't-care bit '#'
  CHILD_INIT) = range(26)  # fmt: skip
 N_PARAMS = 26
 
-# Values of ``prm[CHILD_INIT]`` (the config's ``child_initial``): what a GA child starts from.
+# Values of ``prm[CHILD_INIT]`` (the config's ``child_initial``, ``steps.CHILD_CODES``): what a GA child
+# starts from.
 CHILD_AVERAGED = 0  # Butz & Wilson: the parents' error, and a tenth of their fitness (averaged on crossover)
 CHILD_CROSSOVER = 1  # thesis §5.4.1's ch_a: a child of crossover gets eps_I and F_I
 CHILD_ERROR = 2  # thesis §6.4: every child gets the initial error eps_I
@@ -427,7 +428,8 @@ def neighbour_update(P, pool, pool_uid, children, weights, z_star, span):
 @jit
 def reproduce(P, pool, raw, w, t, prm, rng, R, n_actions, weights, z_star, span, scale):
     """The GA's offspring: two parents, crossover with probability ``chi`` (p, eps, F averaged),
-    mutation of condition and action, GA subsumption or insertion, deletion after each child."""
+    mutation of condition and action, GA subsumption or insertion, deletion after each child. A child's
+    error and fitness start from ``prm[CHILD_INIT]``'s rule (``CHILD_AVERAGED`` and the others above)."""
     uid, ps, epss, fits, aszs, actions = P[11], P[8], P[9], P[10], P[7], P[2]
     width, k = P[0].shape[1], ps.shape[1]
     parents = np.empty(2, dtype=np.int64)

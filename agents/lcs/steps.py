@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.config import CHILD_INITIALS
 from agents.lcs import _operators, backend, kernels
 from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read them from here
     ACCRUED,
@@ -70,8 +71,9 @@ from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read th
     TOURNAMENT,
 )  # fmt: skip
 
-CHILD_INITIALS = {"averaged": CHILD_AVERAGED, "crossover": CHILD_CROSSOVER, "error": CHILD_ERROR}
-"""The config's ``child_initial`` names, and the codes ``_operators.reproduce`` reads."""
+CHILD_CODES = dict(zip(CHILD_INITIALS, (CHILD_AVERAGED, CHILD_CROSSOVER, CHILD_ERROR), strict=True))
+"""The config's ``child_initial`` names (:data:`agents.config.CHILD_INITIALS`), and the codes
+``_operators.reproduce`` reads."""
 
 
 def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
@@ -92,7 +94,8 @@ def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
         (TOURNAMENT, cfg.selection == "tournament"), (NEIGHBOUR, getattr(cfg, "neighbour_update", False)),
         (THETA_MNA, theta_mna), (NORM_ERR, normalise_errors),
         (TCHEBY, getattr(cfg, "scalarisation", "linear") == "tchebycheff"),
-        (ACCRUED, getattr(cfg, "accrued", False)), (CHILD_INIT, CHILD_INITIALS[getattr(cfg, "child_initial", "averaged")]),
+        (ACCRUED, getattr(cfg, "accrued", False)),
+        (CHILD_INIT, CHILD_CODES[getattr(cfg, "child_initial", "averaged")]),
     ):  # fmt: skip
         out[index] = float(value)
     out[N_PARAMS:] = extra

@@ -1,9 +1,9 @@
 """The thesis' experiments as named configs, each citing its section and figure or table.
 
 ``mo-lcs experiments`` lists them; ``mo-lcs reproduce NAME`` runs one (and says which agent is missing
-when the ``agents`` package is not installed). ``thesis`` holds the thesis' own figure for the final table; the
-thesis' absolute THV values use a reference point it does not state, so its THV figures are quoted as
-text and ours are best compared through ``thv_ratio`` = THV / THV*.
+when the ``agents`` package is not installed). ``thesis`` holds the thesis' own figure for the final
+table; the thesis' absolute THV values use a reference point it does not state, so its THV figures are
+quoted as text and ours are best compared through ``thv_ratio`` = THV / THV*.
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ _add(
         agent_config={"preset": "thesis_dstc"},
         problems=3500,
         name="ch4-dstc-moxcs",
-        cite="thesis §4.5.1 and §4.5.3, Fig 4.11, Fig 4.14 and Tables 4.4-4.6 (MOXCS on Deep Sea Treasure Corridor)",
+        cite="thesis §4.5.1, §4.5.3, Fig 4.11, 4.14, Tables 4.4-4.6 (MOXCS, Deep Sea Treasure Corridor)",
         thesis={
             "op": "100 % after 50 problems",
             "cardinality": "3-5 of 10 treasures (20, 100, 3000; 1200 or 2000 in some runs)",
@@ -94,13 +94,17 @@ for _agent, _config, _figures in (
         {"preset": "thesis_dst"},
         {"thv_ratio": "optimal after 1200 problems", "op": "100 % after 50 problems"},
     ),
-    ("pql", {}, {"thv_ratio": "optimal after about 400 problems", "op": "100 % after 100 problems"}),
+    (
+        "pql",
+        {"gamma": 0.85},
+        {"thv_ratio": "optimal after about 400 problems", "op": "100 % after 100 problems"},
+    ),
 ):
     _add(
         _thesis(
             env_id="MODeepSeaTreasure-v0",
             agent=_agent,
-            agent_config=_config,  # MOXCS's preset learns at 0.85, as it is scored
+            agent_config=_config,  # both learn at 0.85, as they are scored
             problems=3500,
             gamma=0.85,
             name=f"ch4-dst-{_agent}",
@@ -170,29 +174,18 @@ _add(
     )
 )
 # Chapter 5 on CoinRun, learned and tested on the same level (§5.4, §5.6) or learned on one level and
-# tested on the other (§5.5, §5.7): the citations of XCS, Action Bias and Step vs Reward for each pair.
+# tested on the other (§5.5, §5.7): the citations of XCS, Action Bias and Step vs Reward for each pair,
+# and the N and theta_GA of its Step vs Reward preset (§5.6.2, §5.7), one of §5.8.2's four pairs.
 _CHAPTER_5 = {
-    ("Env1", "Env1"): (
-        "§5.4, Fig 5.12",
-        "§5.6.1, Fig 5.16, 5.18, 5.22",
-        "§5.6.2, Fig 5.26, 5.28, 5.30, 5.32",
-    ),
-    ("Env5", "Env5"): (
-        "§5.4, Fig 5.13",
-        "§5.6.1, Fig 5.17, 5.19, 5.23",
-        "§5.6.2, Fig 5.27, 5.29, 5.31, 5.33",
-    ),
-    ("Env1", "Env5"): (
-        "§5.5, Fig 5.14",
-        "§5.7.1, Fig 5.34, 5.36, 5.38",
-        "§5.7.2, Fig 5.40, 5.42, 5.44, 5.46",
-    ),
-    ("Env5", "Env1"): (
-        "§5.5, Fig 5.15",
-        "§5.7.1, Fig 5.35, 5.37, 5.39",
-        "§5.7.2, Fig 5.41, 5.43, 5.45, 5.47",
-    ),
-}
+    ("Env1", "Env1"): ("§5.4, Fig 5.12", "§5.6.1, Fig 5.16, 5.18, 5.22",
+                       "§5.6.2, Fig 5.26, 5.28, 5.30, 5.32", (8_000_000, 2000)),
+    ("Env5", "Env5"): ("§5.4, Fig 5.13", "§5.6.1, Fig 5.17, 5.19, 5.23",
+                       "§5.6.2, Fig 5.27, 5.29, 5.31, 5.33", (800_000, 2000)),
+    ("Env1", "Env5"): ("§5.5, Fig 5.14", "§5.7.1, Fig 5.34, 5.36, 5.38",
+                       "§5.7.2, Fig 5.40, 5.42, 5.44, 5.46", (8000, 200_000)),
+    ("Env5", "Env1"): ("§5.5, Fig 5.15", "§5.7.1, Fig 5.35, 5.37, 5.39",
+                       "§5.7.2, Fig 5.41, 5.43, 5.45, 5.47", (8_000_000, 2000)),
+}  # fmt: skip
 
 
 def _coinrun(task: str, train: str, test: str, **fields) -> Experiment:
@@ -202,7 +195,7 @@ def _coinrun(task: str, train: str, test: str, **fields) -> Experiment:
     )
 
 
-for (_train, _test), (_xcs_cite, _bias_cite, _svr_cite) in _CHAPTER_5.items():
+for (_train, _test), (_xcs_cite, _bias_cite, _svr_cite, _svr_sizes) in _CHAPTER_5.items():
     _same = _train == _test
     _pair = _train.lower() if _same else f"train-{_train.lower()}-test-{_test.lower()}"
     _where = f"on {_train}" if _same else f"learned on {_train}, tested on {_test}"
@@ -255,24 +248,29 @@ for (_train, _test), (_xcs_cite, _bias_cite, _svr_cite) in _CHAPTER_5.items():
     # §5.6.2 / §5.7.2 with the preset's N and theta_GA, then §5.8.2's Population vs GA (Table 5.4 and
     # Figs 5.54-5.57): the same runs with four pairs of N and theta_GA.
     for _n, _theta in ((None, None), (8000, 200_000), (80_000, 20_000), (800_000, 2000), (8_000_000, 2000)):
-        _sizes = {} if _n is None else {"n": _n, "theta_ga": _theta}
+        if (_n, _theta) == _svr_sizes:
+            continue  # the Step vs Reward run itself: its preset has these
+        if _n is None:
+            _name = f"ch5-stepvsreward-{_pair}-moxcs"
+            _cite = f"thesis {_svr_cite} (Step vs Reward {_where}: which coin, how many steps)"
+        else:
+            _name = f"ch5-popvsga-{_pair}-n{_n}-ga{_theta}-moxcs"
+            _cite = (
+                f"thesis §5.8.2, Table 5.4 and Figs 5.54-5.57 (Population vs GA {_where}, "
+                f"N {_n:,}: theta_GA {_theta:,})"
+            )
         _add(
             _coinrun(
                 "MOCoinRunStepVsReward",
                 _train,
                 _test,
                 agent="moxcs",
-                agent_config={"preset": f"thesis_step_vs_reward{_suffix}", **_sizes},
+                agent_config={"preset": f"thesis_step_vs_reward{_suffix}"}
+                | ({} if _n is None else {"n": _n, "theta_ga": _theta}),
                 gamma=_gamma,
                 problems=2000,
-                name=f"ch5-stepvsreward-{_pair}-moxcs"
-                if _n is None
-                else f"ch5-popvsga-{_pair}-n{_n}-ga{_theta}-moxcs",
-                cite=(
-                    f"thesis {_svr_cite} (Step vs Reward {_where}: which coin, how many steps)"
-                    if _n is None
-                    else f"thesis §5.8.2, Table 5.4 and Figs 5.54-5.57 (Population vs GA {_where}, N {_n:,}: theta_GA {_theta:,})"
-                ),
+                name=_name,
+                cite=_cite,
             )
         )
 # Table 5.5: trained and tested on each block position, and across them.
