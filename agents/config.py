@@ -16,7 +16,7 @@ from typing import Any
 
 SELECTIONS = ("roulette", "tournament")
 SCALARISATIONS = ("linear", "tchebycheff")
-CHILD_INITIALS = ("averaged", "crossover", "error")
+CHILD_INITIALS: tuple[str, ...] = ("averaged", "crossover", "error")
 
 
 def _values(value: Any) -> tuple[Any, ...]:
