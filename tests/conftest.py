@@ -9,8 +9,19 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import gymnasium as gym
+import pytest
 
 import mo_lcs_envs
+from mo_lcs_envs.envs.coinrun import env as coinrun_env
+
+
+@pytest.fixture(autouse=True)
+def _fresh_coinrun_fronts():
+    """Every test starts without the process's CoinRun fronts (``coinrun.env._FRONT_CACHES``): a test
+    that counts searches, or stubs one out, must not see or leave another test's answers."""
+    coinrun_env._FRONT_CACHES.clear()
+    yield
+    coinrun_env._FRONT_CACHES.clear()
 
 
 def package_ids() -> list[str]:

@@ -519,3 +519,29 @@ def test_the_front_cache_follows_a_changed_time_limit():
     assert len(env.pareto_front(1.0)) == 2  # near coin in 1 decision, far coin in 7
     env.max_episode_steps = 1
     np.testing.assert_array_equal(env.pareto_front(1.0), [[30.0, -1.0]])
+
+
+def test_envs_with_the_same_dynamics_share_one_front_search(monkeypatch):
+    """A benchmark makes a fresh env for every seed: the front is searched once per process."""
+    first = gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped
+    calls = []
+    search = type(first)._pareto_front
+
+    def counting(self, *args, **kwargs):
+        calls.append(args)
+        return search(self, *args, **kwargs)
+
+    monkeypatch.setattr(type(first), "_pareto_front", counting)
+    front = first.pareto_front(0.9)
+    np.testing.assert_array_equal(
+        gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped.pareto_front(0.9), front
+    )
+    assert len(calls) == 1
+    # other dynamics, another search: another level, other coin values, other sub-actions, jump noise
+    gym.make("MOCoinRunStepVsReward-Env1-v0").unwrapped.pareto_front(0.9)
+    gym.make("MOCoinRunStepVsReward-Env5-v0", coin_values={"1": 60.0, "2": 10.0}).unwrapped.pareto_front(0.9)
+    gym.make("MOCoinRunStepVsReward-Env5-v0", sub_actions=(3, 5)).unwrapped.pareto_front(0.9)
+    noisy = gym.make("MOCoinRunStepVsReward-Env5-v0", jump_noise="thesis").unwrapped
+    noisy.reset(seed=0)
+    noisy.pareto_front(0.9)
+    assert len(calls) == 5

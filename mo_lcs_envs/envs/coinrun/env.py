@@ -89,6 +89,14 @@ class _SharedCache(dict):
         return (_SharedCache, (dict(self),))
 
 
+_FRONT_CACHES: dict[tuple, _SharedCache] = {}
+"""One front cache per deterministic dynamics in this process: every env built with the same class,
+task, coin values, level, goal, sub-actions, engine-step limit and physics (and no jump noise) shares
+it. A benchmark builds a fresh env for every seed, and Jump Block's front takes about a minute to
+search; this way a process searches it once. The cache's keys carry the rest (gamma, start, horizon,
+budget)."""
+
+
 class CoinRunBase(TimeLimited, gym.Env):
     """Shared machinery of the CoinRun envs; ``CoinRun`` and ``MOCoinRun`` set the reward rule."""
 
@@ -179,7 +187,7 @@ class CoinRunBase(TimeLimited, gym.Env):
         self._obs_cache: dict[tuple, np.ndarray] = {}
         # pareto_front's answers (or its budget error) per (gamma, start, horizon, max_states): the level
         # and the dynamics are fixed per instance, and the search can take minutes (Jump Block)
-        self._front_cache: dict[tuple, np.ndarray | SearchBudgetExceeded] = _SharedCache()
+        self._front_cache: dict[tuple, np.ndarray | SearchBudgetExceeded] = self._shared_front_cache()
         self._engine_steps = 0
         self._decisions = 0
         self._coins_collected = 0
@@ -188,6 +196,16 @@ class CoinRunBase(TimeLimited, gym.Env):
         self._coins_left = self.engine.coin_state()
         self._needs_reset = True
         self._renderer: Any = None
+
+    def _shared_front_cache(self) -> _SharedCache:
+        """This env's entry of :data:`_FRONT_CACHES`; a cache of its own with jump noise, where a search's
+        answer depends on the random draws."""
+        if self.jump_noise is not None:
+            return _SharedCache()
+        values = tuple(sorted(getattr(self, "coin_values", {}).items()))
+        dynamics = (type(self), self.task, values, self._rows, self.goal, self.sub_actions,
+                    self.max_engine_steps, self.physics)  # fmt: skip
+        return _FRONT_CACHES.setdefault(dynamics, _SharedCache())
 
     # ------------------------------------------------------------------ reward rule (subclasses)
     def _setup_rewards(self) -> None:
@@ -484,9 +502,10 @@ class CoinRunBase(TimeLimited, gym.Env):
         at ``gamma = 1``; rows sorted by the first objective. The search covers ``horizon`` decisions
         (default: the time limit) and stops as soon as the best coin value is reached, since every later
         return is dominated. Pure Python: Env1/Env5 take well under a second, Jump Block (coin 1 after
-        14 decisions) about a minute. The answer is cached on the env, so asking again (an evaluation at
-        every checkpoint) costs nothing; so is ``SearchBudgetExceeded``, raised again without a search.
-        """
+        14 decisions) about a minute. The answer is cached, for this env, its copies and every env of the
+        process with the same dynamics (:data:`_FRONT_CACHES`), so asking again (an evaluation at every
+        checkpoint, the next seed) costs nothing; so is ``SearchBudgetExceeded``, raised again without a
+        search."""
         gamma = check_gamma(gamma)
         problem = self._front_problem(gamma)
         if problem is not None:
