@@ -148,3 +148,17 @@ def _coinrun_starts(base) -> list[tuple[int, int]]:
     free = [(r, c) for r, line in enumerate(base.layout) for c, ch in enumerate(line) if ch == "."]
     free.sort(key=lambda cell: min(abs(cell[0] - t[0]) + abs(cell[1] - t[1]) for t in targets))
     return [base.start, *free[:20]]
+
+
+def count_front_searches(monkeypatch: Any, env: Any) -> list:
+    """Patch ``type(env)._pareto_front`` (the search behind ``pareto_front``) to record each call; the
+    list returned grows by one per search."""
+    calls: list = []
+    search = type(env)._pareto_front
+
+    def counting(self, *args, **kwargs):
+        calls.append(args)
+        return search(self, *args, **kwargs)
+
+    monkeypatch.setattr(type(env), "_pareto_front", counting)
+    return calls

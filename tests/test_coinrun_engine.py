@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from helpers import count_front_searches
 
 from mo_lcs_envs.envs.coinrun import SearchBudgetExceeded
 from mo_lcs_envs.envs.coinrun import engine as eng
@@ -524,14 +525,7 @@ def test_the_front_cache_follows_a_changed_time_limit():
 def test_envs_with_the_same_dynamics_share_one_front_search(monkeypatch):
     """A benchmark makes a fresh env for every seed: the front is searched once per process."""
     first = gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped
-    calls = []
-    search = type(first)._pareto_front
-
-    def counting(self, *args, **kwargs):
-        calls.append(args)
-        return search(self, *args, **kwargs)
-
-    monkeypatch.setattr(type(first), "_pareto_front", counting)
+    calls = count_front_searches(monkeypatch, first)
     front = first.pareto_front(0.9)
     np.testing.assert_array_equal(
         gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped.pareto_front(0.9), front

@@ -5,7 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
-from helpers import MOVE_OF_NAME, bfs_paths
+from helpers import MOVE_OF_NAME, bfs_paths, count_front_searches
 
 import mo_lcs_envs  # noqa: F401
 from mo_lcs_envs.core.pareto import SearchBudgetExceeded
@@ -240,15 +240,7 @@ def test_bad_weights(weights):
 
 def test_a_coinrun_front_is_searched_once_for_every_evaluation_of_the_same_env(monkeypatch):
     env = gym.make("MOCoinRunStepVsReward-Env5-v0")
-    base = env.unwrapped
-    calls = []
-    search = type(base)._pareto_front
-
-    def counting(self, *args, **kwargs):
-        calls.append(args)
-        return search(self, *args, **kwargs)
-
-    monkeypatch.setattr(type(base), "_pareto_front", counting)
+    calls = count_front_searches(monkeypatch, env.unwrapped)
     results = [evaluate(Constant(), env, gamma=0.9) for _ in range(3)]
     assert len(calls) == 1  # evaluate scores on deep copies; they share the env's front cache
     assert all(r["front_start"] == results[0]["front_start"] for r in results)
