@@ -84,7 +84,7 @@ def _check(config: Any) -> None:
         ("selection", c.selection in SELECTIONS),
         ("tau", 0.0 < c.tau <= 1.0),
         ("s_0", isinstance(c.s_0, int) and c.s_0 >= 0),
-        ("child_initial", getattr(c, "child_initial", "averaged") in CHILD_INITIALS),
+        ("child_initial", c.child_initial in CHILD_INITIALS),
     ]
     for name, ok in rules:
         if not ok:

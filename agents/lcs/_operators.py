@@ -458,15 +458,15 @@ def reproduce(P, pool, raw, w, t, prm, rng, R, n_actions, weights, z_star, span,
             p[0, o] = p[1, o] = (p[0, o] + p[1, o]) / 2
             eps[0, o] = eps[1, o] = (eps[0, o] + eps[1, o]) / 2
             fit[0, o] = fit[1, o] = (fit[0, o] + fit[1, o]) / 2
-    init = initial_values(prm, k)
     for c in range(2):
         genes = g0 if c == 0 else g1
         child_fit = fit[c] * 0.1
         if prm[CHILD_INIT] == CHILD_CROSSOVER and crossed:
+            init = initial_values(prm, k)
             eps[c] = init[1]
             child_fit = init[2].copy()
         elif prm[CHILD_INIT] == CHILD_ERROR:
-            eps[c] = init[1]
+            eps[c] = initial_values(prm, k)[1]
         mutate(genes, raw, prm, rng, R)
         act = actions[parents[c]]
         if n_actions > 1 and uniform(rng) < prm[MU]:

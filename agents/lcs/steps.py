@@ -95,7 +95,7 @@ def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
         (THETA_MNA, theta_mna), (NORM_ERR, normalise_errors),
         (TCHEBY, getattr(cfg, "scalarisation", "linear") == "tchebycheff"),
         (ACCRUED, getattr(cfg, "accrued", False)),
-        (CHILD_INIT, CHILD_CODES[getattr(cfg, "child_initial", "averaged")]),
+        (CHILD_INIT, CHILD_CODES[cfg.child_initial]),
     ):  # fmt: skip
         out[index] = float(value)
     out[N_PARAMS:] = extra
