@@ -1,7 +1,7 @@
 """Shared machinery of the tabular agents (Pareto Q-learning, Q-learning).
 
-Observation hashing into dense state indices, Pareto helpers (the non-dominated filter and the exact 2-D
-hypervolume sweep), the epsilon schedule and the progress bar; the learning curve is
+Observation hashing into dense state indices, the compile switch (``jit``), the epsilon schedule and the
+progress bar; the Pareto kernels are :mod:`agents._pareto`, the learning curve is
 :class:`agents.History` and the ``.npz`` persistence :mod:`agents._persistence`.
 This module imports only numpy, gymnasium and (optionally) numba: the agents never see an env class.
 
@@ -174,109 +174,6 @@ def check_rules(config: Any, rules: list[tuple[str, bool]]) -> None:
     for name, ok in rules:
         if not ok:
             raise ValueError(f"{type(config).__name__}.{name} is out of range: {getattr(config, name)!r}")
-
-
-# ------------------------------------------------------------------------------------------ Pareto kernels
-@jit
-def nd_filter(points: np.ndarray, m: int, out: np.ndarray) -> int:
-    """Write the distinct non-dominated rows of ``points[:m]`` (maximisation) to ``out``; return how many.
-
-    The rows come out sorted by the first objective, descending. Two objectives: one sweep after sorting
-    (within equal first objectives only the largest second survives, once); more: pairwise tests.
-    """
-    if m == 0:
-        return 0
-    d = points.shape[1]
-    order = np.argsort(-points[:m, 0], kind="mergesort")
-    count = 0
-    if d == 2:
-        best = -np.inf
-        i = 0
-        while i < m:
-            x = points[order[i], 0]
-            y = points[order[i], 1]
-            j = i + 1
-            while j < m and points[order[j], 0] == x:
-                if points[order[j], 1] > y:
-                    y = points[order[j], 1]
-                j += 1
-            if y > best:
-                out[count, 0] = x
-                out[count, 1] = y
-                count += 1
-                best = y
-            i = j
-        return count
-    for ii in range(m):
-        i = order[ii]
-        keep = True
-        for jj in range(m):
-            if jj == ii:
-                continue
-            j = order[jj]
-            geq = True
-            gt = False
-            for k in range(d):
-                if points[j, k] < points[i, k]:
-                    geq = False
-                    break
-                if points[j, k] > points[i, k]:
-                    gt = True
-            # dominated, or an exact duplicate of a row that comes earlier in the order
-            if geq and (gt or jj < ii):
-                keep = False
-                break
-        if keep:
-            for k in range(d):
-                out[count, k] = points[i, k]
-            count += 1
-    return count
-
-
-@jit
-def hypervolume_2d(points: np.ndarray, m: int, ref: np.ndarray) -> float:
-    """The exact hypervolume of ``points[:m]`` (maximisation, 2 objectives) above ``ref``.
-
-    A sweep over the points sorted by the first objective, descending; points that do not dominate
-    ``ref`` add nothing. The points need not be non-dominated.
-    """
-    if m == 0:
-        return 0.0
-    order = np.argsort(-points[:m, 0], kind="mergesort")
-    volume = 0.0
-    height = ref[1]
-    for ii in range(m):
-        i = order[ii]
-        x = points[i, 0]
-        y = points[i, 1]
-        if x <= ref[0]:
-            break
-        if y > height:
-            volume += (x - ref[0]) * (y - height)
-            height = y
-    return volume
-
-
-def non_dominated(points: Any) -> np.ndarray:
-    """The distinct non-dominated rows of ``points`` (maximisation), sorted by the first objective,
-    ascending."""
-    pts = np.ascontiguousarray(points, dtype=np.float64)
-    if pts.ndim != 2:
-        raise ValueError(f"points must be a 2-D array, got shape {pts.shape}")
-    out = np.empty_like(pts)
-    count = nd_filter(pts, len(pts), out)
-    return out[:count][::-1].copy()
-
-
-def hypervolume(points: Any, ref: Any) -> float:
-    """The exact hypervolume of 2-objective ``points`` (maximisation) above the reference point ``ref``."""
-    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
-    reference = np.asarray(ref, dtype=np.float64)
-    if reference.shape != (2,):
-        raise NotImplementedError(
-            "the agents compute hypervolumes for 2 objectives only; use cardinality scoring for more"
-        )
-    return float(hypervolume_2d(pts, len(pts), reference))
 
 
 def finite_or_none(value: float) -> float | None:

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from agents._checks import preference
+from agents._pareto import non_dominated
 from agents.config import MOXCSConfig
 from agents.lcs.agent import VectorLCSAgent
-from agents.lcs.pareto_sets import non_dominated
 
 __all__ = ["MOXCS", "evenly_spread_weights", "neighbourhoods"]
 

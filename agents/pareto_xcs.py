@@ -28,11 +28,12 @@ from typing import Any
 import numpy as np
 
 from agents._checks import check_weights, preference
+from agents._pareto import non_dominated
 from agents.config import SELECTIONS
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
-from agents.lcs.pareto_sets import DISTANCES, non_dominated
+from agents.lcs.pareto_sets import DISTANCES
 from agents.lcs.tables import Explanation, RuleTable
 
 __all__ = ["ParetoXCS", "ParetoXCSConfig"]

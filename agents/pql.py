@@ -30,7 +30,8 @@ from agents._checks import (
     check_vector,
     preference,
 )
-from agents._tabular import hypervolume_2d, jit, nd_filter
+from agents._pareto import hypervolume_2d, nd_filter, non_dominated
+from agents._tabular import jit
 from agents.history import History, progress_bar
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
@@ -427,7 +428,7 @@ class ParetoQLearning:
         if s < 0:
             return np.zeros((0, self.reward_dim))
         sets = [self.q_set(obs, b + self.action_start) for b in range(self.n_actions)]
-        return tab.non_dominated(np.concatenate(sets))
+        return non_dominated(np.concatenate(sets))
 
     def act(self, obs: Any, weights: Any = None) -> int:
         """The greedy action for the linear preference ``weights`` (default: equal weights): the action

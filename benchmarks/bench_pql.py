@@ -37,7 +37,7 @@ def run_ours(episodes: int, seed: int) -> dict:
     import mo_gymnasium as mo_gym
     import numpy as np
 
-    from agents._tabular import hypervolume
+    from agents._pareto import hypervolume
     from agents.pql import ParetoQLearning, ParetoQLearningConfig
 
     config = ParetoQLearningConfig(

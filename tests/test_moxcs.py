@@ -9,7 +9,7 @@ from gymnasium import spaces
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, MOXCSConfig
-from agents.lcs.pareto_sets import non_dominated
+from agents._pareto import non_dominated
 from agents.moxcs import evenly_spread_weights, neighbourhoods
 from mo_lcs_envs.evaluation import op_rate
 

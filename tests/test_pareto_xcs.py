@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import ParetoXCS, ParetoXCSConfig
+from agents._pareto import hypervolume, is_non_dominated, non_dominated
 from agents.lcs import backend
-from agents.lcs.pareto_sets import hypervolume, is_non_dominated, non_dominated, set_distance
+from agents.lcs.pareto_sets import set_distance
 
 GAMMA = 0.9
 ONE = np.ones(2)

@@ -18,6 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
+from agents import _pareto as pareto
 from agents import _tabular as tab
 from agents import pql as pql_module
 from agents.pql import ParetoQLearning, ParetoQLearningConfig
@@ -56,7 +57,7 @@ class Chain(gym.Env):
         points = []
         for k, s in enumerate(range(self.start, self.n)):
             points.append([s * gamma**k, -sum(gamma**i for i in range(k + 1))])
-        return tab.non_dominated(np.array(points))
+        return pareto.non_dominated(np.array(points))
 
 
 class NoisyBandit(gym.Env):
@@ -142,7 +143,7 @@ def brute_non_dominated(points: np.ndarray) -> set[tuple[float, ...]]:
 @settings(max_examples=200, deadline=None)
 @given(st.one_of(points_2d, points_3d))
 def test_nd_filter_matches_brute_force_on_both_paths(points):
-    for fn in (tab.nd_filter, tab.nd_filter.py_func):
+    for fn in (pareto.nd_filter, pareto.nd_filter.py_func):
         out = np.zeros_like(points)
         count = fn(points, len(points), out)
         kept = out[:count]
@@ -156,14 +157,37 @@ def test_nd_filter_matches_brute_force_on_both_paths(points):
 def test_hypervolume_2d_is_exact(points, ref):
     ref = np.array(ref, dtype=np.float64)
     expected = reference_hypervolume(points, ref) if len(points) else 0.0
-    for fn in (tab.hypervolume_2d, tab.hypervolume_2d.py_func):
+    for fn in (pareto.hypervolume_2d, pareto.hypervolume_2d.py_func):
         assert fn(points, len(points), ref) == pytest.approx(expected, abs=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.one_of(points_2d, points_3d), st.randoms(use_true_random=False))
+def test_non_dominated_is_the_brute_force_set_in_one_canonical_order(points, rng):
+    kept = pareto.non_dominated(points)
+    assert {tuple(p) for p in kept} == brute_non_dominated(points) and len(kept) == len(set(map(tuple, kept)))
+    assert [tuple(p) for p in kept] == sorted(tuple(p) for p in kept)  # lexicographic
+    shuffled = points[rng.sample(range(len(points)), len(points))]
+    np.testing.assert_array_equal(pareto.non_dominated(shuffled), kept)  # same set, same array
+    assert pareto.is_non_dominated(kept) and (pareto.is_non_dominated(points) == (len(kept) == len(points)))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.one_of(points_2d, points_3d))
+def test_set_hypervolume_matches_the_evaluation_hypervolume(points):
+    ref = np.full(points.shape[1], -4.0)
+    assert pareto.hypervolume(points, ref) == pytest.approx(reference_hypervolume(points, ref), abs=1e-9)
+
+
+def test_hypervolume_rejects_mismatched_shapes():
+    with pytest.raises(ValueError, match="ref"):
+        pareto.hypervolume(np.zeros((2, 3)), np.zeros(2))
 
 
 def test_hypervolume_of_the_published_deep_sea_treasure_front():
     env = mo_gym.make("deep-sea-treasure-v0")
     front = np.array(env.unwrapped.pareto_front(gamma=0.99))
-    assert tab.hypervolume(front, [0.0, -25.0]) == pytest.approx(360.40, abs=0.005)
+    assert pareto.hypervolume(front, [0.0, -25.0]) == pytest.approx(360.40, abs=0.005)
 
 
 # ------------------------------------------------------------------------------------------ config and spaces

@@ -6,7 +6,7 @@ import mo_gymnasium as mo_gym
 import numpy as np
 import pytest
 
-from agents._tabular import hypervolume
+from agents._pareto import hypervolume
 from agents.pql import ParetoQLearning, ParetoQLearningConfig
 
 EPISODES = 5000

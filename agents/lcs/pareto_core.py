@@ -26,9 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from agents._pareto import hypervolume, non_dominated
 from agents.config import XCSConfig
 from agents.lcs.core import ClassifierSystem
-from agents.lcs.pareto_sets import hypervolume, non_dominated, same_set, set_distance
+from agents.lcs.pareto_sets import same_set, set_distance
 
 HV_MARGIN = 0.1
 """A2's hypervolume reference point lies this share of the payoff range below the lowest payoff seen,
