@@ -50,3 +50,17 @@ def progress_bar(done: int, total: int, history: History) -> None:
         f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} problems, last {last} steps{epsilon}"
     )
     sys.stderr.flush()
+
+
+def after_problem(
+    agent: Any, problem: int, n_problems: int, history: History, callback: Any, progress: bool
+) -> bool:
+    """The end of every learning problem of every agent: redraw the progress bar, call
+    ``callback(agent, problem, history)``, and end the bar's line after the last problem; False when
+    the callback returned ``False`` (learning stops there)."""
+    if progress:
+        progress_bar(problem + 1, n_problems, history)
+    go_on = callback is None or callback(agent, problem, history) is not False
+    if progress and (not go_on or problem + 1 == n_problems):
+        sys.stderr.write("\n")
+    return go_on

@@ -32,7 +32,7 @@ from agents._checks import (
 )
 from agents._pareto import hypervolume_2d, nd_filter, non_dominated
 from agents._tabular import jit
-from agents.history import History, progress_bar
+from agents.history import History, after_problem
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
 
@@ -378,14 +378,8 @@ class ParetoQLearning:
             history.steps.append(steps)
             history.returns.append(ret)
             history.epsilon.append(self.epsilon())
-            if progress:
-                progress_bar(problem + 1, int(n_problems), history)
-            if callback is not None and callback(self, problem, history) is False:
+            if not after_problem(self, problem, n_problems, history, callback, progress):
                 break
-        if progress:
-            import sys
-
-            sys.stderr.write("\n")
         return history
 
     # ------------------------------------------------------------------------------ queries

@@ -18,7 +18,7 @@ import numpy as np
 from agents import _tabular as tab
 from agents._checks import check_action_space, check_env_spaces, check_problems, check_seed, check_vector
 from agents._tabular import jit
-from agents.history import History, progress_bar
+from agents.history import History, after_problem
 
 __all__ = ["QLearning", "QLearningConfig"]
 
@@ -205,14 +205,8 @@ class QLearning:
             history.steps.append(steps)
             history.returns.append(ret)
             history.epsilon.append(self.epsilon())
-            if progress:
-                progress_bar(problem + 1, int(n_problems), history)
-            if callback is not None and callback(self, problem, history) is False:
+            if not after_problem(self, problem, n_problems, history, callback, progress):
                 break
-        if progress:
-            import sys
-
-            sys.stderr.write("\n")
         return history
 
     def q_values(self, obs: Any) -> np.ndarray:

@@ -191,6 +191,22 @@ def test_every_agent_returns_the_one_history_class(name):
         assert all(np.shape(r) == (2,) for r in history.returns)
 
 
+@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize(("stop_after", "problems"), [(None, 3), (1, 2)])
+def test_progress_bar_and_callback_are_the_same_for_every_agent(name, stop_after, problems, capsys):
+    space = spaces.Discrete(5)
+    seen = []
+
+    def callback(agent, problem, history):
+        seen.append((problem, len(history.steps)))
+        return None if stop_after is None or problem < stop_after else False
+
+    history = make(name, space).learn(chain(name, space, int), 3, callback=callback, progress=True)
+    assert len(history.steps) == problems and seen == [(i, i + 1) for i in range(problems)]
+    err = capsys.readouterr().err
+    assert f"{problems}/3 problems" in err and err.endswith("\n") and err.count("\n") == 1
+
+
 @pytest.mark.parametrize("name", ["MOXCS", "ParetoXCS", "ParetoQLearning"])
 @pytest.mark.parametrize("reward_dim", [2.7, "2", True, 0])
 def test_reward_dim_must_be_a_positive_int(name, reward_dim):

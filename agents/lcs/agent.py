@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import sys
 from typing import Any, ClassVar
 
 import numpy as np
@@ -17,7 +16,7 @@ from gymnasium import spaces
 
 from agents import _checks as checks
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
-from agents.history import History, progress_bar
+from agents.history import History, after_problem
 from agents.lcs.conditions import representation_for
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.population import FIELDS
@@ -124,12 +123,8 @@ class LCSAgent:
                 history.exploit_returns.append(self._history_return(ret))
                 history.exploit_weight.append(test_weight)
             history.population.append(self.core.pop.macro_size())
-            if progress:
-                progress_bar(problem + 1, int(n_problems), history)
-            if callback is not None and callback(self, problem, history) is False:
+            if not after_problem(self, problem, n_problems, history, callback, progress):
                 break
-        if progress:
-            sys.stderr.write("\n")
         return history
 
     def _history_return(self, ret: np.ndarray) -> Any:
