@@ -274,10 +274,8 @@ class ParetoXCS(VectorLCSAgent):
         action = self.act(obs, weights)
         how = f"{self.config.selection} choice" if weights is None else f"weights {np.round(w, 4).tolist()}"
         lines = [f"{self.action_names[a]}: {np.round(s, 4).tolist()}" for a, s in sets.items()]
-        raw, _ = self.core.encode(obs)
-        text = "".join(str(int(v)) for v in raw) if self.core.rep.kind == "ternary" else str(raw.tolist())
         return Explanation(
-            observation=text,
+            observation=self._observation_text(obs),
             rules=self._table(idx, "numerosity"),
             action_names=self.action_names,
             weights=w[None, :],
@@ -288,9 +286,6 @@ class ParetoXCS(VectorLCSAgent):
             array_label="per action, the vector of its PA(s, a) set best for the weights, thesis eq 3.6",
             action_start=self.action_start,
         )
-
-    def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
-        return self.act(obs, weights), ""
 
     # ------------------------------------------------------------------------------ persistence
     def _save_extra(self) -> dict[str, np.ndarray]:

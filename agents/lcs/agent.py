@@ -197,10 +197,8 @@ class LCSAgent:
         idx, pa = self._prediction(obs)
         scores = self.core.scalarise(pa)
         action, note = self._explained_action(obs, pa, weights)
-        raw, _ = self.core.encode(obs)
-        text = "".join(str(int(v)) for v in raw) if self.core.rep.kind == "ternary" else str(raw.tolist())
         return Explanation(
-            observation=text,
+            observation=self._observation_text(obs),
             rules=self._table(idx, "numerosity"),
             action_names=self.action_names,
             weights=self.core.weights.copy(),
@@ -213,6 +211,11 @@ class LCSAgent:
 
     def _explained_action(self, obs: Any, pa: np.ndarray, weights: Any) -> tuple[int, str]:
         raise NotImplementedError
+
+    def _observation_text(self, obs: Any) -> str:
+        """``obs`` as :meth:`explain` prints it: the bits (``0110...``) or the integers the intervals see."""
+        raw, _ = self.core.encode(obs)
+        return "".join(str(int(v)) for v in raw) if self.core.rep.kind == "ternary" else str(raw.tolist())
 
     # ------------------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike[str]) -> None:
