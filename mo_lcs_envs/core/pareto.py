@@ -93,7 +93,12 @@ def _ccs_mask_2d(points: np.ndarray, atol: float) -> np.ndarray:
 
 
 def _ccs_mask_lp(points: np.ndarray, atol: float) -> np.ndarray:
-    from scipy.optimize import linprog  # scipy comes with mo-gymnasium
+    try:
+        from scipy.optimize import linprog
+    except ImportError as error:  # pragma: no cover - the test extra installs scipy
+        raise ImportError(
+            "the convex coverage set of 3 or more objectives needs scipy: pip install 'mo-lcs-envs[hv]'"
+        ) from error
 
     k, d = points.shape
     mask = np.zeros(k, dtype=bool)
