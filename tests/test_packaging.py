@@ -56,3 +56,13 @@ def test_installed_wheel_imports_and_makes_an_env(wheel, tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[-1.  0.]"
+
+
+def test_the_installed_environment_has_one_pygame():
+    """pygame and pygame-ce both write `pygame/`; with the two installed its files come from two builds.
+    The install must pull pygame only (mo-gymnasium 1.3.3 moved to pygame-ce, hence its cap)."""
+    from importlib import metadata
+
+    metadata.distribution("pygame")
+    with pytest.raises(metadata.PackageNotFoundError):
+        metadata.distribution("pygame-ce")
