@@ -16,8 +16,23 @@ import numpy as np
 
 from agents._tabular import jit
 
-
 # ------------------------------------------------------------------------------------------ kernels
+NEITHER, EQUAL, DOMINATES = 0, 1, 2
+
+
+@jit
+def compare(points: np.ndarray, j: int, i: int) -> int:
+    """How row ``j`` of ``points`` stands to row ``i`` (maximisation): ``DOMINATES`` (>= in every
+    objective, > in one), ``EQUAL``, or ``NEITHER``."""
+    greater = False
+    for k in range(points.shape[1]):
+        if points[j, k] < points[i, k]:
+            return NEITHER
+        if points[j, k] > points[i, k]:
+            greater = True
+    return DOMINATES if greater else EQUAL
+
+
 @jit
 def nd_filter(points: np.ndarray, m: int, out: np.ndarray) -> int:
     """Write the distinct non-dominated rows of ``points[:m]`` (maximisation) to ``out``; return how many.
@@ -54,17 +69,9 @@ def nd_filter(points: np.ndarray, m: int, out: np.ndarray) -> int:
         for jj in range(m):
             if jj == ii:
                 continue
-            j = order[jj]
-            geq = True
-            gt = False
-            for k in range(d):
-                if points[j, k] < points[i, k]:
-                    geq = False
-                    break
-                if points[j, k] > points[i, k]:
-                    gt = True
+            relation = compare(points, order[jj], i)
             # dominated, or an exact duplicate of a row that comes earlier in the order
-            if geq and (gt or jj < ii):
+            if relation == DOMINATES or (relation == EQUAL and jj < ii):
                 keep = False
                 break
         if keep:

@@ -30,7 +30,7 @@ from agents._checks import (
     check_vector,
     preference,
 )
-from agents._pareto import hypervolume_2d, nd_filter, non_dominated
+from agents._pareto import DOMINATES, compare, hypervolume_2d, nd_filter, non_dominated
 from agents._tabular import jit
 from agents.history import History, after_problem
 
@@ -158,15 +158,7 @@ def _scores(counts, rmean, nd, nd_len, s, gamma, ref, mode, try_untried, buf, ow
         for i in range(m):
             dominated = False
             for j in range(m):
-                geq = True
-                gt = False
-                for k in range(d):
-                    if buf[j, k] < buf[i, k]:
-                        geq = False
-                        break
-                    if buf[j, k] > buf[i, k]:
-                        gt = True
-                if geq and gt:
+                if compare(buf, j, i) == DOMINATES:
                     dominated = True
                     break
             if not dominated:
