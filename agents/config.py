@@ -212,9 +212,11 @@ class XCSConfig:
     def thesis_dstc(cls) -> XCSConfig:
         """Thesis §4.5.3 (XCS on the Deep Sea Treasure Corridor, compared with MOXCS): the §4.3 settings
         chi = 0.8, mu = 0.001, eps_0 = 0.05, theta_del = 200, theta_sub = 20, no GA subsumption,
-        theta_GA = 500, N = 6000."""
+        theta_GA = 500, N = 6000, and as :meth:`MOXCSConfig.thesis_dstc` gamma 0.9, roulette selection
+        and the unstated p_explr = 1 and P_# = 0.1."""
         return cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
-                   do_ga_subsumption=False, theta_ga=500, gamma=0.9, selection="roulette")  # fmt: skip
+                   do_ga_subsumption=False, theta_ga=500, gamma=0.9, beta=0.2, alpha=0.1, nu=5.0,
+                   delta=0.1, selection="roulette", p_explore=1.0, p_hash=0.1)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -327,12 +329,16 @@ class MOXCSConfig:
     @classmethod
     def thesis_maze(cls) -> MOXCSConfig:
         """Thesis §4.3 (bi-objective Maze4/5/6): N = 6000, chi = 0.8, mu = 0.001, eps_0 = 0.05,
-        theta_del = 200, theta_sub = 20, GA subsumption off, theta_GA = 500, 11 weights; the other values
-        as recommended by Butz & Wilson (gamma 0.9 as in §4.2.1, roulette selection), and the
-        Tchebycheff neighbour update of §4.2.1 on."""
+        theta_del = 200, theta_sub = 20, GA subsumption off, theta_GA = 500, 11 weights; the rest "as
+        recommended in [14]" (Butz & Wilson: beta 0.2, alpha 0.1, nu 5, delta 0.1, roulette selection),
+        gamma 0.9 as in §4.2.1, and the Tchebycheff neighbour update of §4.2.1 on. Unstated, chosen here:
+        T = 3 (§4.2.1's worked example), p_explr = 1 (pure random exploration, the classic maze
+        setting) and P_# = 0.1 (with Butz & Wilson's 0.33 the median %OP(0.1, 0.9) over 4 seeds on Maze4
+        was 60 % at 600 problems, against 76 %; docs/agents/moxcs.md "Presets")."""
         return cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
-                   do_ga_subsumption=False, theta_ga=500, n_weights=11, gamma=0.9,
-                   selection="roulette", neighbour_update=True)  # fmt: skip
+                   do_ga_subsumption=False, theta_ga=500, n_weights=11, n_neighbours=3, gamma=0.9,
+                   beta=0.2, alpha=0.1, nu=5.0, delta=0.1, selection="roulette", neighbour_update=True,
+                   p_explore=1.0, p_hash=0.1)  # fmt: skip
 
     @classmethod
     def thesis_dst(cls) -> MOXCSConfig:

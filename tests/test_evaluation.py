@@ -305,3 +305,29 @@ def test_a_time_limit_put_on_by_hand_and_the_public_reference_point_count_too():
     assert thv_star(by_hand) == thv_star(short) < thv_star("MOMaze4-v0")
     np.testing.assert_array_equal(reference_point(short), [-4.0, 0.0])
     assert base.max_episode_steps == 50 and short.unwrapped.max_episode_steps == 50  # the callers' envs
+
+
+def test_op_tolerance_is_relative_with_a_floor_only_at_zero():
+    from mo_lcs_envs.evaluation.protocol import attains
+
+    assert attains(-100.0, -100.0) and attains(-100.00005, -100.0)  # 5e-7 relative
+    assert not attains(-100.0002, -100.0)  # 2e-6 relative
+    # a small optimum keeps its relative tolerance (an absolute 1e-6 would accept a 0.05 % shortfall)
+    assert attains(0.001 * (1 - 5e-7), 0.001)
+    assert not attains(0.0009995, 0.001)
+    assert attains(0.0, 0.0) and not attains(-1e-9, 0.0)
+
+
+def test_metrics_of_empty_or_mismatched_fronts():
+    front = [[1.0, 2.0]]
+    assert front_precision([], front) == 0.0
+    assert front_recall([], front) == 0.0
+    assert igd(front, []) == float("inf")
+    with pytest.raises(ValueError, match="at least one front point"):
+        expected_utility([], WEIGHTS)
+    with pytest.raises(ValueError, match="front has 3 objectives and weights 2"):
+        expected_utility([[1.0, 2.0, 3.0]], WEIGHTS)
+    with pytest.raises(ValueError, match="known front of at least one point"):
+        igd([], front)
+    with pytest.raises(ValueError, match="known_front has 2 objectives and estimate 3"):
+        igd(front, [[1.0, 2.0, 3.0]])

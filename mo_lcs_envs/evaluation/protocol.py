@@ -19,8 +19,10 @@ from mo_lcs_envs.core.pareto import SearchBudgetExceeded, as_points, discounted_
 from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
-# AGENTS-SPEC §3: a learned return attains the optimum when within this relative tolerance.
+# AGENTS-SPEC §3: a learned return attains the optimum when within this relative tolerance (plus an
+# absolute floor for an optimum of exactly 0, which no relative tolerance reaches).
 OP_RTOL = 1e-6
+OP_ATOL = 1e-12
 # Two returns are the same front point when they agree to this relative tolerance (recall, precision).
 POINT_RTOL = 1e-6
 # A rollout of an env built without a TimeLimit stops after this many steps.
@@ -164,13 +166,19 @@ def rollout(
     return _episode(agent, env, w, options, seed, gamma)[0]
 
 
+def attains(value: float, optimum: float) -> bool:
+    """%OP's test (AGENTS-SPEC §3): ``value`` attains ``optimum`` within the relative tolerance
+    ``OP_RTOL`` (an optimum of exactly 0 with the absolute ``OP_ATOL``)."""
+    return value >= optimum - (OP_RTOL * abs(optimum) + OP_ATOL)
+
+
 def _optimal_points(front: np.ndarray, weights: np.ndarray) -> list[np.ndarray]:
     """Per weight, every front point maximising ``w . J`` (ties included)."""
     out = []
     for w in weights:
         values = front @ w
         best = values.max()
-        out.append(front[np.isclose(values, best, rtol=OP_RTOL, atol=1e-12)])
+        out.append(front[np.isclose(values, best, rtol=OP_RTOL, atol=OP_ATOL)])
     return out
 
 
@@ -284,6 +292,8 @@ def front_precision(learned: Iterable | np.ndarray, true_front: Iterable | np.nd
 
 
 def _distinct(points: np.ndarray) -> np.ndarray:
+    if points.shape[0] == 0:
+        return points
     kept: list[np.ndarray] = []
     for p in points:
         if not any(_same_point(p, k) for k in kept):
@@ -308,17 +318,28 @@ def sparsity(front: Iterable | np.ndarray) -> float:
 
 def expected_utility(front: Iterable | np.ndarray, weights: Iterable | np.ndarray) -> float:
     """Zintgraf et al.'s expected utility: the mean over weights of the best ``w . p`` on the front."""
-    points = as_points(front)
-    w = np.asarray(weights, dtype=np.float64)
+    points = as_points(front, name="front")
+    w = as_points(weights, name="weights")
+    if points.shape[0] == 0 or w.shape[0] == 0:
+        raise ValueError("expected_utility needs at least one front point and one weight")
+    _same_objectives(points, w, "front", "weights")
     return float(np.mean((points @ w.T).max(axis=0)))
+
+
+def _same_objectives(a: np.ndarray, b: np.ndarray, name_a: str, name_b: str) -> None:
+    if a.shape[1] != b.shape[1]:
+        raise ValueError(f"{name_a} has {a.shape[1]} objectives and {name_b} {b.shape[1]}")
 
 
 def igd(known_front: Iterable | np.ndarray, estimate: Iterable | np.ndarray) -> float:
     """Inverted generational distance (pymoo's, as morl-baselines uses it): the mean over the known front
     of the Euclidean distance to the nearest estimated point."""
-    known, points = as_points(known_front), as_points(estimate)
+    known, points = as_points(known_front, name="known_front"), as_points(estimate, name="estimate")
+    if known.shape[0] == 0:
+        raise ValueError("igd needs a known front of at least one point")
     if points.shape[0] == 0:
         return float("inf")
+    _same_objectives(known, points, "known_front", "estimate")
     distances = np.linalg.norm(known[:, None, :] - points[None, :, :], axis=2)
     return float(distances.min(axis=1).mean())
 
@@ -360,7 +381,7 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
         for i, weight in enumerate(w):
             best = float(optimal[i][0] @ weight)
             got = float(learned[i] @ weight)
-            hits[i] += got >= best - OP_RTOL * max(1.0, abs(best))
+            hits[i] += attains(got, best)
         recalls.append(front_recall(learned, front))
         precisions.append(front_precision(learned, front))
     n_cells = len(fronts)
