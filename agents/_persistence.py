@@ -98,10 +98,13 @@ def load_npz(
     path: str | os.PathLike[str], agent: str, version: int
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Read a file written by :func:`save_npz` for ``agent``; anything else is a ``ValueError``."""
+    # An .npz archive is a zip file. Check its signature first: np.load would read anything else as a
+    # .npy array or a pickle, and its error for a pickle suggests loading it unsafely.
+    with open(path, "rb") as handle:
+        if handle.read(4) != b"PK\x03\x04":
+            raise ValueError(f"{path} is not a saved agent: it is not an .npz archive")
     try:
         data = np.load(path, allow_pickle=False)
-        if not isinstance(data, np.lib.npyio.NpzFile):
-            raise ValueError("it holds a single array, not an .npz archive")
         with data:
             meta = json.loads(str(data["meta"][()]))
             arrays = {name: np.array(data[name]) for name in data.files if name != "meta"}

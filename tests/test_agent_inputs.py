@@ -234,7 +234,7 @@ def test_nan_in_tabular_configs_is_refused():
 def test_a_plain_npy_file_is_a_value_error_on_load(tmp_path, name):
     np.save(tmp_path / "plain.npy", np.zeros(3))
     agent = make(name, spaces.Discrete(5))
-    with pytest.raises(ValueError, match="not a readable saved agent"):
+    with pytest.raises(ValueError, match="not a saved agent: it is not an .npz archive"):
         type(agent).load(tmp_path / "plain.npy")
 
 

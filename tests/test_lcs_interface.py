@@ -73,8 +73,9 @@ def test_load_rejects_truncated_foreign_and_other_agent_files(tmp_path):
         XCS.load(foreign)
     text = tmp_path / "text.npz"
     text.write_text("hello")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="not an .npz archive") as error:
         XCS.load(text)
+    assert "pickle" not in str(error.value)  # numpy's own message suggests unpickling the file
     with pytest.raises(ValueError, match="holds a XCS agent, not a MOXCS"):
         MOXCS.load(good)
     # A file whose version field is not ours.

@@ -139,6 +139,12 @@ class GridParallelEnv(ParallelEnv):
         return self.tables.world
 
     @property
+    def open_cells(self) -> tuple[Position, ...]:
+        """The cells an agent can start in or pass through (``options={"start": ...}`` takes these); as
+        the single-agent env's ``open_cells``, which the start-cell error points to."""
+        return self.world.open_cells
+
+    @property
     def agent_cells(self) -> dict[str, Position]:
         """The cell of every possible agent (a finished agent stays where it ended); empty before reset."""
         if self._states is None:
