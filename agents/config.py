@@ -60,35 +60,57 @@ thesis names no neighbourhood: T = 2, each weight and its nearest, as for Mounta
 neighbour update of §4.2.1 is on, as in every MOXCS preset."""
 
 
+def _is_int(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
 def _check(config: Any) -> None:
-    """Shared validation: raise ``ValueError`` naming the first field out of range."""
+    """Shared validation: raise ``ValueError`` naming the first field of the wrong type or out of range.
+
+    Each rule checks the type before the range, so that ``beta="x"`` is a ``ValueError`` naming
+    ``beta`` rather than a ``TypeError`` from the comparison; counts and thresholds must be integers
+    (``theta_ga=2.5`` is refused, not truncated)."""
     c = config
-    rules: list[tuple[str, bool]] = [
-        ("n", isinstance(c.n, int) and c.n >= 1),
-        ("beta", 0.0 < c.beta <= 1.0),
-        ("alpha", 0.0 < c.alpha <= 1.0),
-        ("epsilon_0", c.epsilon_0 > 0.0),
-        ("nu", c.nu > 0.0),
-        ("gamma", 0.0 <= c.gamma <= 1.0),
-        ("theta_ga", c.theta_ga >= 0),
-        ("chi", 0.0 <= c.chi <= 1.0),
-        ("mu", 0.0 <= c.mu <= 1.0),
-        ("theta_del", c.theta_del >= 0),
-        ("delta", 0.0 <= c.delta <= 1.0),
-        ("theta_sub", c.theta_sub >= 0),
-        ("p_hash", 0.0 <= c.p_hash <= 1.0),
-        ("epsilon_i", all(v >= 0.0 for v in _values(c.epsilon_i))),
-        ("f_i", all(v > 0.0 for v in _values(c.f_i))),
-        ("p_explore", 0.0 <= c.p_explore <= 1.0),
-        ("theta_mna", c.theta_mna is None or (isinstance(c.theta_mna, int) and c.theta_mna >= 1)),
-        ("selection", c.selection in SELECTIONS),
-        ("tau", 0.0 < c.tau <= 1.0),
-        ("s_0", isinstance(c.s_0, int) and c.s_0 >= 0),
-        ("child_initial", c.child_initial in CHILD_INITIALS),
+
+    def real(name: str, low: float, high: float = math.inf, *, open_low: bool = False) -> tuple[str, Any]:
+        value = getattr(c, name)
+        return (
+            name,
+            lambda: _is_number(value) and (low < value if open_low else low <= value) and value <= high,
+        )
+
+    def integer(name: str, low: int) -> tuple[str, Any]:
+        value = getattr(c, name)
+        return name, lambda: _is_int(value) and value >= low
+
+    rules: list[tuple[str, Any]] = [
+        integer("n", 1),
+        real("beta", 0.0, 1.0, open_low=True),
+        real("alpha", 0.0, 1.0, open_low=True),
+        real("epsilon_0", 0.0, open_low=True),
+        real("nu", 0.0, open_low=True),
+        real("gamma", 0.0, 1.0),
+        integer("theta_ga", 0),
+        real("chi", 0.0, 1.0),
+        real("mu", 0.0, 1.0),
+        integer("theta_del", 0),
+        real("delta", 0.0, 1.0),
+        integer("theta_sub", 0),
+        real("p_hash", 0.0, 1.0),
+        ("epsilon_i", lambda: all(v >= 0.0 for v in _values(c.epsilon_i))),
+        ("f_i", lambda: all(v > 0.0 for v in _values(c.f_i))),
+        real("p_explore", 0.0, 1.0),
+        ("theta_mna", lambda: c.theta_mna is None or (_is_int(c.theta_mna) and c.theta_mna >= 1)),
+        ("selection", lambda: c.selection in SELECTIONS),
+        real("tau", 0.0, 1.0, open_low=True),
+        integer("s_0", 0),
+        ("child_initial", lambda: c.child_initial in CHILD_INITIALS),
     ]
     for name, ok in rules:
-        if not ok:
-            raise ValueError(f"{type(c).__name__}.{name} is out of range: {getattr(c, name)!r}")
+        if not ok():
+            raise ValueError(
+                f"{type(c).__name__}.{name} is out of range or of the wrong type: {getattr(c, name)!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -141,19 +163,21 @@ class XCSConfig:
     """`doActionSetSubsumption`: the most general accurate classifier of an action set absorbs the more
     specific ones (off by default: it overgeneralises in multi-step problems)."""
     selection: str = "tournament"
-    """Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"` (Butz et al. 2003)."""
+    """(no thesis symbol) Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"` (Butz et
+    al. 2003)."""
     tau: float = 0.4
     """`tau`: tournament size as a fraction of the action set's micro-classifiers."""
     s_0: int = 1
     """`s_0`: for interval conditions (thesis §4.2.2), the largest spread of a covering interval around
     the input and the largest step of a mutated bound."""
     child_initial: str = "averaged"
-    """What a GA child's error and fitness start from: `"averaged"` (Butz & Wilson: the parents' error
-    and a tenth of their fitness, averaged over both parents after crossover), `"crossover"` (thesis
-    §5.4.1's `ch_a`: a child of crossover gets `epsilon_I` and `F_I`), or `"error"` (thesis §6.4: "all
-    the child initial error equals epsilon", every child gets `epsilon_I`)."""
+    """(`ch_a` of thesis §5.4.1 and §6.4's rule) What a GA child's error and fitness start from: `"averaged"`
+    (Butz & Wilson: the parents' error and a tenth of their fitness, averaged over both parents after
+    crossover), `"crossover"` (thesis §5.4.1's `ch_a`: a child of crossover gets `epsilon_I` and `F_I`), or
+    `"error"` (thesis §6.4: "all the child initial error equals epsilon", every child gets `epsilon_I`)."""
     explore_exploit: bool = True
-    """Alternate each explore problem with an exploit (test) problem, recorded in the history."""
+    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem, recorded in the
+    history; its steps are not in ``history.steps`` (the env takes about twice those steps)."""
 
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=False)  # one objective: MOXCSConfig takes tuples
@@ -227,7 +251,8 @@ class MOXCSConfig:
     """`N`: the bound on the population's sum of numerosities, over all weights (the default gives each
     of the 11 weights about the room XCS needs alone on Maze4; the thesis' 6000 is `thesis_maze()`)."""
     n_weights: int = 11
-    """`N` of MOEA/D in §4.2.1: the number of evenly spread weight vectors `lambda^i`."""
+    """The number of evenly spread weight vectors `lambda^i` (§4.2.1 calls it `N`, after MOEA/D; not the
+    population bound `n`)."""
     n_neighbours: int = 3
     """`T` of §4.2.1: each weight's neighbourhood, its `T` nearest weights (Euclidean, itself included)."""
     beta: float = 0.2
@@ -279,36 +304,40 @@ class MOXCSConfig:
     do_action_set_subsumption: bool = False
     """`doActionSetSubsumption`: action-set subsumption within each weight's action set."""
     selection: str = "tournament"
-    """Parent selection of the GA: `"roulette"` or `"tournament"`, on the mean of the fitness vector."""
+    """(no thesis symbol) Parent selection of the GA: `"roulette"` or `"tournament"`, on the mean of the
+    fitness vector."""
     tau: float = 0.4
     """`tau`: tournament size as a fraction of the niche's micro-classifiers."""
     s_0: int = 1
     """`s_0` of §4.2.2: the largest covering spread of an interval and the largest mutation step."""
     normalise: bool = True
-    """§4.2.1: normalise each objective's prediction array to [0, 1] before the weighted sum (eq 4.1)."""
+    """(no thesis symbol) §4.2.1: normalise each objective's prediction array to [0, 1] before the weighted
+    sum (eq 4.1)."""
     scalarisation: str = "linear"
-    """How a weight ranks the (normalised) predicted return vectors of its actions, in action selection,
-    in the payoff target ``a*`` (eq 4.2) and in ``act``: `"linear"`, the weighted sum of eq 4.1 (the
-    thesis), or `"tchebycheff"`, MOEA/D's other decomposition, ``-(max_o lambda_o (1 - x_o) + 0.01
-    sum_o (1 - x_o))`` (augmented Tchebycheff towards the best payoff seen); it reaches points of a
-    concave front (Deep Sea Treasure), which no linear weight prefers."""
+    """(no thesis symbol) How a weight ranks the (normalised) predicted return vectors of its actions, in
+    action selection, in the payoff target ``a*`` (eq 4.2) and in ``act``: `"linear"`, the weighted sum of eq
+    4.1 (the thesis), or `"tchebycheff"`, MOEA/D's other decomposition, ``-(max_o lambda_o (1 - x_o) + 0.01
+    sum_o (1 - x_o))`` (augmented Tchebycheff towards the best payoff seen); it reaches points of a concave
+    front (Deep Sea Treasure), which no linear weight prefers."""
     accrued: bool = False
-    """Rank actions by the whole episode's return, ``accrued + gamma^t v`` with ``accrued`` the reward
-    collected so far (discounted), rather than by the predicted return ``v`` alone: in action selection,
-    in ``a*`` (eq 4.2) and in ``act(..., accrued=, discount=)``. Not in the thesis. A Tchebycheff
+    """(no thesis symbol) Rank actions by the whole episode's return, ``accrued + gamma^t v`` with ``accrued``
+    the reward collected so far (discounted), rather than by the predicted return ``v`` alone: in action
+    selection, in ``a*`` (eq 4.2) and in ``act(..., accrued=, discount=)``. Not in the thesis. A Tchebycheff
     preference over returns is not additive over steps, so ranking only ``v`` changes the target as the
-    episode goes on (on Deep Sea Treasure the agent switches treasure or loops); with the accrued reward
-    each step keeps the choice made for the episode (the "expected scalarised return" setting of
-    Roijers et al. 2018). A linear preference ranks the same either way."""
+    episode goes on (on Deep Sea Treasure the agent switches treasure or loops); with the accrued reward each
+    step keeps the choice made for the episode (the "expected scalarised return" setting of Roijers et al.
+    2018). A linear preference ranks the same either way."""
     neighbour_update: bool = False
-    """§4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a neighbour the
-    child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""
+    """(no thesis symbol) §4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a
+    neighbour the child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""
     child_initial: str = "averaged"
-    """What a GA child's error and fitness vectors start from: `"averaged"` (Butz & Wilson), `"crossover"`
-    (thesis §5.4.1's `ch_a`: a child of crossover gets `epsilon_I` and `F_I`) or `"error"` (thesis §6.4:
-    every child gets `epsilon_I`); as :attr:`XCSConfig.child_initial`."""
+    """(`ch_a` of thesis §5.4.1 and §6.4's rule) What a GA child's error and fitness vectors start from:
+    `"averaged"` (Butz & Wilson), `"crossover"` (thesis §5.4.1's `ch_a`: a child of crossover gets `epsilon_I`
+    and `F_I`) or `"error"` (thesis §6.4: every child gets `epsilon_I`); as
+    :attr:`XCSConfig.child_initial`."""
     explore_exploit: bool = True
-    """Alternate each explore problem with an exploit (test) problem for one weight (cycling)."""
+    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem for one weight
+    (cycling); its steps are not in ``history.steps`` (the env takes about twice those steps)."""
 
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=True)

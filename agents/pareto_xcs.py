@@ -48,7 +48,8 @@ class ParetoXCSConfig:
     distance: str = "core"
     """`||cl.P, cl.OP||` of eq 3.5: `"single"`-link, `"complete"`-link, `"core"` or `"jaccard"` (§3.2.1)."""
     selection: str = "A2"
-    """§3.2.2's most promising action: `"A1"` most non-dominated vectors, `"A2"` largest hypervolume."""
+    """(A1/A2 in the thesis) §3.2.2's most promising action: `"A1"` most non-dominated vectors, `"A2"` largest
+    hypervolume."""
     n: int = 6000
     """`N`: the bound on the population's sum of numerosities (micro-classifiers)."""
     beta: float = 0.2
@@ -93,7 +94,7 @@ class ParetoXCSConfig:
     """`doActionSetSubsumption`: the most general accurate classifier of an action set absorbs the more
     specific ones."""
     ga_selection: str = "roulette"
-    """Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"`."""
+    """(no thesis symbol) Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"`."""
     tau: float = 0.4
     """`tau`: tournament size as a fraction of the action set's micro-classifiers."""
     s_0: int = 1
@@ -102,10 +103,11 @@ class ParetoXCSConfig:
     """`|cl.H|`: the most next-step sets a classifier's history keeps (§3.2.1 keeps all: None); a full
     history drops its least accurate set."""
     tolerance: float = 1e-6
-    """Two payoff vectors are the same (history, Jaccard) when each objective differs by at most this
-    share of its payoff range."""
+    """(no thesis symbol) Two payoff vectors are the same (history, Jaccard) when each objective differs by at
+    most this share of its payoff range."""
     explore_exploit: bool = False
-    """Alternate each explore problem with an exploit (test) problem (A1/A2 greedy, no learning)."""
+    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem (A1/A2 greedy, no
+    learning)."""
 
     def __post_init__(self) -> None:
         try:

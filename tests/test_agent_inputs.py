@@ -234,7 +234,7 @@ def test_nan_in_tabular_configs_is_refused():
 def test_a_plain_npy_file_is_a_value_error_on_load(tmp_path, name):
     np.save(tmp_path / "plain.npy", np.zeros(3))
     agent = make(name, spaces.Discrete(5))
-    with pytest.raises(ValueError, match="not a saved agent: it is not an .npz archive"):
+    with pytest.raises(ValueError, match=r"not a saved agent: it is not an \.npz archive"):
         type(agent).load(tmp_path / "plain.npy")
 
 
@@ -280,3 +280,23 @@ def test_explain_names_the_chosen_action_with_a_start(name, start):
     chosen = explanation.action
     assert chosen in (start, start + 1)
     assert str(explanation).splitlines()[-1].startswith(f"action: {agent.action_names[chosen - start]}")
+
+
+@pytest.mark.parametrize("config", ["XCSConfig", "MOXCSConfig"])
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("theta_ga", 2.5),
+        ("theta_del", 20.0),
+        ("n", True),
+        ("beta", "x"),
+        ("gamma", float("nan")),
+        ("mu", None),
+    ],
+)
+def test_lcs_config_fields_of_the_wrong_type_are_value_errors_naming_the_field(config, field, value):
+    import agents
+
+    cls = getattr(agents, config)
+    with pytest.raises(ValueError, match=rf"^{config}\.{field} is out of range or of the wrong type"):
+        cls(**{field: value})

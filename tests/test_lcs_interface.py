@@ -73,7 +73,7 @@ def test_load_rejects_truncated_foreign_and_other_agent_files(tmp_path):
         XCS.load(foreign)
     text = tmp_path / "text.npz"
     text.write_text("hello")
-    with pytest.raises(ValueError, match="not an .npz archive") as error:
+    with pytest.raises(ValueError, match=r"not an \.npz archive") as error:
         XCS.load(text)
     assert "pickle" not in str(error.value)  # numpy's own message suggests unpickling the file
     with pytest.raises(ValueError, match="holds a XCS agent, not a MOXCS"):
@@ -238,3 +238,19 @@ def test_a_bad_budget_is_refused_by_every_learner(n_problems):
         with pytest.raises(ValueError, match="n_problems"):
             agent.learn(learn_env, n_problems)
     assert len(q.learn(scalar_env, 0).steps) == 0  # zero is a valid, empty budget
+
+
+@pytest.mark.parametrize("name", ["XCS", "MOXCS"])
+def test_explain_says_when_no_rule_matches(name):
+    from gymnasium import spaces
+
+    import agents
+
+    cls = getattr(agents, name)
+    kwargs = {"reward_dim": 2} if name == "MOXCS" else {}
+    agent = cls(spaces.MultiBinary(4), spaces.Discrete(3), seed=0, **kwargs)
+    obs = np.array([1, 0, 1, 0], dtype=np.int8)
+    text = str(agent.explain(obs))
+    assert "matching rules: 0" in text
+    assert text.splitlines()[-1] == "action: 0 (no rule matches: act() falls back to the first action)"
+    assert agent.act(obs, np.array([0.5, 0.5])) == 0

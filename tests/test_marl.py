@@ -497,7 +497,7 @@ def test_bad_start_options_raise_value_error(module, start, message):
 def test_the_start_cell_error_points_to_cells_that_exist():
     """The message says "choose one of env.unwrapped.open_cells": the multi-agent envs have them too."""
     env = deep_sea_treasure_v0.parallel_env()
-    with pytest.raises(ValueError, match="env.unwrapped.open_cells"):
+    with pytest.raises(ValueError, match=r"env\.unwrapped\.open_cells"):
         env.reset(options={"start": {"submarine_0": (1, 0)}})
     assert env.unwrapped.open_cells == env.world.open_cells
     assert (0, 0) in env.unwrapped.open_cells and (1, 0) not in env.unwrapped.open_cells

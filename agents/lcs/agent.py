@@ -197,6 +197,8 @@ class LCSAgent:
         idx, pa = self._prediction(obs)
         scores = self.core.scalarise(pa)
         action, note = self._explained_action(obs, pa, weights)
+        if idx.size == 0:
+            note = "no rule matches: act() falls back to the first action"
         return Explanation(
             observation=self._observation_text(obs),
             rules=self._table(idx, "numerosity"),
