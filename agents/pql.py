@@ -45,7 +45,10 @@ _INITIAL_SET_CAPACITY = 8
 
 @dataclass(frozen=True)
 class ParetoQLearningConfig:
-    """Parameters of :class:`agents.ParetoQLearning` (symbols of Van Moffaert & Nowe 2014)."""
+    """Parameters of :class:`agents.ParetoQLearning` (symbols of Van Moffaert & Nowe 2014).
+
+    No thesis preset: chapter 4 compares MOXCS with PQL (§4.5) but gives none of PQL's settings;
+    :meth:`morl_baselines` is the reference implementation's."""
 
     gamma: float = 0.9
     """`gamma`: discount factor of the Q-sets, `Q_set(s, a) = R(s, a) + gamma ND(s, a)` (paper eq 9)."""

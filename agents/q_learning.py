@@ -28,7 +28,10 @@ _INITIAL_STATES = 64
 
 @dataclass(frozen=True)
 class QLearningConfig:
-    """Parameters of :class:`agents.QLearning` (symbols of Sutton & Barto 2018, §6.5)."""
+    """Parameters of :class:`agents.QLearning` (symbols of Sutton & Barto 2018, §6.5).
+
+    No thesis preset: chapter 6 runs Q-learning as its Mountain Car baseline (§6.5) but gives none of
+    its settings."""
 
     alpha: float = 0.1
     """`alpha`: step size of the update `Q += alpha (r + gamma max Q(s', .) - Q)`."""

@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -139,6 +140,48 @@ def test_killed_run_resumes_without_redoing_finished_seeds(tmp_path):
 THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
 
 
+# Agents a third party could get wrong, imported by the harness as broken_agents:Class (see the fixture).
+class FromEnv:
+    @classmethod
+    def from_env(cls, env, seed=0, alpha=0.1):
+        return cls()
+
+    def act(self, obs, weights):
+        return 0
+
+
+class NeedsTable:
+    def __init__(self, action_space, table):
+        self.table = table
+
+    def act(self, obs, weights):
+        return 0
+
+
+class NoAct:
+    def __init__(self, action_space):
+        pass
+
+
+class FailsInside:
+    def __init__(self, action_space):
+        len(action_space.n)  # a TypeError of its own: the harness must not call it a config mistake
+
+    def act(self, obs, weights):
+        return 0
+
+
+@pytest.fixture
+def broken_agents(monkeypatch):
+    module = types.ModuleType("broken_agents")
+    for cls in (FromEnv, NeedsTable, NoAct, FailsInside):
+        setattr(module, cls.__name__, cls)
+    monkeypatch.setitem(sys.modules, "broken_agents", module)
+
+
+BENCH_MAZE = ["bench", "--env", "MOMaze4-v0", "--out", "X"]
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -169,6 +212,44 @@ THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
             ["bench", "--agent", "random", "--env", "MOMaze4-v0", "--out", "FILE/sub"],
             "cannot create the folder",
         ),
+        (
+            [*BENCH_MAZE, "--agent", "broken_agents:FromEnv", "--config", '{"zz": 3}'],
+            "FromEnv.from_env() takes no argument(s) 'zz'; it takes: alpha",
+        ),
+        (
+            [*BENCH_MAZE, "--agent", "broken_agents:FromEnv", "--config", '{"seed": 3}'],
+            "FromEnv.from_env(): the config cannot set 'seed', the harness passes it",
+        ),
+        ([*BENCH_MAZE, "--agent", "broken_agents:NeedsTable"], "NeedsTable() needs argument(s) 'table'"),
+        ([*BENCH_MAZE, "--agent", "broken_agents:NoAct"], "NoAct has no callable act(obs, weights)"),
+        # an eval env the learned agent cannot act in is refused before seed 0 learns (moxcs), and not
+        # scored without a word (random, which never looks at its observations)
+        (
+            [*BENCH_MAZE, "--agent", "moxcs", "--eval-env", "MODeepSeaTreasure-v0"],
+            "observation space MultiBinary(16) in MOMaze4-v0, MultiDiscrete([11 10]) in MODeepSeaTreasure-v0",
+        ),
+        (
+            [*BENCH_MAZE, "--agent", "random", "--eval-env", "MODeepSeaTreasure-v0"],
+            "cannot score on the eval env MODeepSeaTreasure-v0 an agent that learns in MOMaze4-v0",
+        ),
+        (
+            [*BENCH_MAZE, "--agent", "random", "--eval-env", "MOCorridor-v0"],
+            "action space Discrete(4) in MOMaze4-v0, Discrete(2) in MOCorridor-v0",
+        ),
+        (
+            [
+                "bench",
+                "--agent",
+                "random",
+                "--env",
+                "CoinRun-Env1-v0",
+                "--eval-env",
+                "MOCoinRun-Env1-v0",
+                "--out",
+                "X",
+            ],
+            "reward dimension 1 in CoinRun-Env1-v0, 2 in MOCoinRun-Env1-v0",
+        ),
         (["reproduce", "no-such-experiment"], "unknown experiment"),
         (["render", "--env", "NoSuchEnv-v0", "--out", "x.gif"], "unknown env"),
         (["render", "--env", "MOMaze4-v0", "--out", "x.png"], "must end in .gif or .mp4"),
@@ -190,7 +271,7 @@ THIRD_PARTY_TYPO = ["--config", '{"n": 1}', "--out", "X"]
         ),
     ],
 )
-def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, args, message):
+def test_bad_input_is_one_line_and_exit_code_2(tmp_path, capsys, broken_agents, args, message):
     (tmp_path / "FILE").write_text("not a folder")
     args = [str(tmp_path / a) if a in ("X", "FILE", "FILE/sub", "FILE/x.gif") else a for a in args]
     with pytest.raises(SystemExit) if "--problems" in args else _no_exit():
@@ -244,7 +325,7 @@ def test_reproduce_says_which_agent_is_missing(capsys, monkeypatch):
     assert main(["experiments"]) == 0
     assert "future  " in capsys.readouterr().out  # listed, with the agent it still needs
     with pytest.raises(UnknownAgent, match="not available yet"):
-        make_agent("future-agent", None, 0)
+        make_agent("future-agent", None, 0)  # pyright: ignore[reportArgumentType]  (never reaches env)
 
 
 def test_unknown_agent_and_config_errors(tmp_path):
@@ -255,6 +336,16 @@ def test_unknown_agent_and_config_errors(tmp_path):
         make_agent("nobody", env, 0)
     with pytest.raises(ValueError, match="no config"):
         make_agent("random", env, 0, {"n": 3})
+
+
+def test_a_third_party_constructor_is_called_as_its_signature_says(broken_agents):
+    import gymnasium as gym
+
+    env = gym.make("MOMaze4-v0")
+    assert make_agent("broken_agents:NeedsTable", env, 0, {"table": 3}).table == 3
+    # the signature fits: a TypeError raised inside the constructor is the agent's own bug, shown as itself
+    with pytest.raises(TypeError, match="has no len"):
+        make_agent("broken_agents:FailsInside", env, 0)
 
 
 def test_ray_backend_gives_the_local_numbers(tmp_path):

@@ -8,6 +8,7 @@ at import time), so an installation without them still runs third-party and ``ra
 from __future__ import annotations
 
 import importlib
+import inspect
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -169,9 +170,18 @@ def make_agent(name: str, env: gym.Env, seed: int, config: Mapping[str, Any] | N
     config = dict(config or {})
     entry = _REGISTRY.get(name)
     if entry is not None and entry.factory is not None:
-        return entry.factory(env, seed, config)
-    cls = _import(entry.target if entry is not None and entry.target else name)
-    return build_from_class(cls, env, seed, config, baseline=entry is not None)
+        agent = entry.factory(env, seed, config)
+    else:
+        cls = _import(entry.target if entry is not None and entry.target else name)
+        agent = build_from_class(cls, env, seed, config, baseline=entry is not None)
+    # act is the one method the evaluation needs: without it the run would fail only at the first
+    # evaluation, with an AttributeError from inside the protocol (after seed 0 has learned)
+    if not callable(getattr(agent, "act", None)):
+        raise ValueError(
+            f"agent {name!r}: {type(agent).__name__} has no callable act(obs, weights), "
+            "the one method the evaluation protocol needs"
+        )
+    return agent
 
 
 def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], *, baseline: bool) -> Any:
@@ -180,7 +190,8 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
     party's ``cls(**config)`` given whichever of ``observation_space``, ``action_space``, ``reward_dim``
     and ``seed`` its ``__init__`` names, by keyword."""
     if hasattr(cls, "from_env"):
-        return cls.from_env(env, seed=seed, **config)
+        label = f"{cls.__name__}.from_env()"
+        return _call_checked(cls.from_env, label, (env,), {"seed": seed}, config, offers="the env and seed")
     reward_dim = getattr(env.unwrapped, "reward_dim", 1)
     if baseline:
         config_cls = _import(f"{cls.__module__}:{cls.__name__}Config")
@@ -188,24 +199,81 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
         if not is_scalar_class(cls):
             kwargs["reward_dim"] = reward_dim
         return cls(env.observation_space, env.action_space, **kwargs)
-    import inspect
-
     offered = {
         "observation_space": env.observation_space,
         "action_space": env.action_space,
         "reward_dim": reward_dim,
         "seed": seed,
     }
-    parameters = inspect.signature(cls).parameters
+    try:
+        parameters = inspect.signature(cls).parameters
+    except (TypeError, ValueError):  # no signature to read (a builtin): offer nothing, the call decides
+        parameters = {}
     takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
-    kwargs = {name: value for name, value in offered.items() if name in parameters or takes_any}
-    unknown = sorted(set(config) - set(parameters)) if not takes_any else []
+    harness = {name: value for name, value in offered.items() if name in parameters or takes_any}
+    offers = "observation_space, action_space, reward_dim and seed to the parameters so named"
+    return _call_checked(cls, f"{cls.__name__}()", (), harness, config, offers=offers)
+
+
+def _call_checked(
+    function: Callable[..., Any],
+    label: str,
+    args: tuple[Any, ...],
+    harness: dict[str, Any],
+    config: dict[str, Any],
+    *,
+    offers: str,
+) -> Any:
+    """``function(*args, **harness, **config)``: a third party's constructor called with what the harness
+    passes and the user's config. A call that does not fit its signature (a config key it does not take,
+    an argument nobody gives) is a ``ValueError`` naming ``label`` and the problem, found by binding the
+    arguments to the signature before the call: so a ``TypeError`` raised inside the constructor, a bug
+    of its own, still reaches the user as itself instead of as a misleading config error."""
+    try:
+        signature = inspect.signature(function)
+    except (TypeError, ValueError):  # no signature to check against (a builtin): the call is the check
+        return function(*args, **harness, **config)
+    parameters = signature.parameters
+    kinds = inspect.Parameter
+    positional = [
+        n for n, p in parameters.items() if p.kind in (kinds.POSITIONAL_ONLY, kinds.POSITIONAL_OR_KEYWORD)
+    ]
+    given = {*positional[: len(args)], *harness}
+    settable = [
+        n
+        for n, p in parameters.items()
+        if p.kind in (kinds.POSITIONAL_OR_KEYWORD, kinds.KEYWORD_ONLY) and n not in given
+    ]
+    takes_any = any(p.kind is kinds.VAR_KEYWORD for p in parameters.values())
+    clash = sorted(set(config) & given)
+    if clash:
+        raise ValueError(
+            f"{label}: the config cannot set {', '.join(map(repr, clash))}, the harness passes it"
+        )
+    unknown = [] if takes_any else sorted(set(config) - set(settable))
     if unknown:
         raise ValueError(
-            f"{cls.__name__}() takes no argument(s) {', '.join(map(repr, unknown))}; it takes: "
-            f"{', '.join(p for p in parameters if p not in offered) or 'no config'}"
+            f"{label} takes no argument(s) {', '.join(map(repr, unknown))}; it takes: "
+            f"{', '.join(settable) or 'no config'}"
         )
-    return cls(**kwargs, **config)
+    missing = [
+        n
+        for n, p in parameters.items()
+        if p.default is p.empty
+        and p.kind not in (kinds.VAR_POSITIONAL, kinds.VAR_KEYWORD)
+        and n not in given
+        and n not in config
+    ]
+    if missing:
+        raise ValueError(
+            f"{label} needs argument(s) {', '.join(map(repr, missing))}, which the harness does not pass (it "
+            f"passes {offers}): set them in the config or give them a default"
+        )
+    try:
+        signature.bind(*args, **harness, **config)
+    except TypeError as error:  # any other misfit (a positional-only parameter ...): Python's own words
+        raise ValueError(f"{label} cannot be called by the harness: {error}") from None
+    return function(*args, **harness, **config)
 
 
 def baseline_config(config_cls: Any, config: dict[str, Any]) -> Any:

@@ -33,7 +33,8 @@ class Experiment:
     """One benchmark: an agent learning an env over ``problems`` explore episodes per seed.
 
     ``eval_env_id`` scores the snapshots on another env than the one learned in (the generalisation tests
-    of thesis §4.6 and §5.5: learn Env1, test Env5); the same ``env_kwargs`` and ``wrappers`` apply.
+    of thesis §4.6 and §5.5: learn Env1, test Env5); the same ``env_kwargs`` and ``wrappers`` apply, and
+    its observation space, action space and reward dimension must be the learning env's (``run`` checks).
     ``wrappers`` names classes of :mod:`mo_lcs_envs.wrappers` applied in order to the learning and the
     evaluation env (Mountain Car: ``("DiscretizeObservation", "BinaryObservation")``).
     ``thesis`` maps a metric name (``"op"``, ``"thv_ratio"`` ...) to the thesis' figure, printed beside

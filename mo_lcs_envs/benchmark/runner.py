@@ -152,6 +152,35 @@ def make_learning_env(experiment: Experiment) -> tuple[gym.Env, dict[str, Any]]:
     return StepCounter(env), config
 
 
+def check_eval_env(experiment: Experiment, env: gym.Env, eval_env: gym.Env) -> None:
+    """An agent learned in ``env`` must be able to act in ``eval_env``: the same observation and action
+    spaces and reward dimension, else a ``ValueError`` naming what differs. Checked once before any seed
+    learns: otherwise a learner fails at its first evaluation, after seed 0 has learned, and an agent
+    that ignores its observations (``random``) is scored on the other env without a word."""
+    if experiment.eval_env_id is None:
+        return
+    differences = [
+        f"{what} {ours} in {experiment.env_id}, {theirs} in {experiment.eval_env_id}"
+        for what, ours, theirs in (
+            ("observation space", env.observation_space, eval_env.observation_space),
+            ("action space", env.action_space, eval_env.action_space),
+            (
+                "reward dimension",
+                getattr(env.unwrapped, "reward_dim", 1),
+                getattr(eval_env.unwrapped, "reward_dim", 1),
+            ),
+        )
+        if ours != theirs
+    ]
+    if differences:
+        # one line, however a space prints its bounds
+        differences = [" ".join(d.split()) for d in differences]
+        raise ValueError(
+            f"cannot score on the eval env {experiment.eval_env_id} an agent that learns in "
+            f"{experiment.env_id}: {'; '.join(differences)}"
+        )
+
+
 def run_seed(
     experiment_data: Mapping[str, Any],
     seed: int,
@@ -378,8 +407,9 @@ def run(
         ) from None
     if experiment.weights is not None:
         check_weights(experiment.weights, getattr(probe.unwrapped, "reward_dim", 1))
-    probe.close()
     learning_env, config = make_learning_env(experiment)
+    check_eval_env(experiment, learning_env, probe)
+    probe.close()
     # build the agent once, so a bad agent_config fails here, before experiment.json is written
     agents_registry.make_agent(experiment.agent, learning_env, experiment.seeds[0], config)
     learning_env.close()
