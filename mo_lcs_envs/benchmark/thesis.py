@@ -43,7 +43,9 @@ def _moxcs_maze(maze: str, table: str, op_problems: str, thv_problems: str) -> E
         cite=f"thesis §4.4, {table} (MOXCS, R1 = 30)",
         thesis={
             # the thesis reports one weight, (0.1, 0.9): the second entry of `op per weight`
-            "op": f"100 % after {op_problems} problems, weight (0.1, 0.9) only (docs/agents/moxcs.md)",
+            # thesis_maze() does not reach it here (Maze4: 72-86 %); docs/agents/moxcs.md "Presets"
+            "op": f"100 % after {op_problems} problems, weight (0.1, 0.9) only; thesis_maze() here: see "
+            "docs/agents/moxcs.md, Presets",
             "thv_ratio": f"optimal after {thv_problems} problems",
         },
     )
