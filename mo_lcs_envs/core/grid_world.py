@@ -83,7 +83,7 @@ class GridWorld(TimeLimited, gym.Env):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array", "ansi"], "render_fps": 4}
 
-    #: The step limit the registry's TimeLimit applies; used when the env was built without ``gym.make``.
+    #: The step limit the fronts count with (and the registry's TimeLimit applies) unless set.
     default_max_episode_steps: ClassVar[int] = 50
 
     def __init__(
