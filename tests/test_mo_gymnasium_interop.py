@@ -7,7 +7,7 @@ import mo_gymnasium
 import numpy as np
 import pytest
 from mo_gymnasium.wrappers import LinearReward, MORecordEpisodeStatistics
-from mo_gymnasium.wrappers.vector import MOSyncVectorEnv
+from mo_gymnasium.wrappers.vector import MOAsyncVectorEnv, MOSyncVectorEnv
 
 import mo_lcs_envs  # noqa: F401
 
@@ -45,8 +45,11 @@ def test_record_episode_statistics(env_id):
         pytest.fail("no episode ended")
 
 
-def test_sync_vector_env():
-    envs = MOSyncVectorEnv([lambda: mo_gymnasium.make("MOMaze4-v0") for _ in range(3)])
+@pytest.mark.parametrize("vector_env", [MOSyncVectorEnv, MOAsyncVectorEnv])
+def test_mo_vector_envs(vector_env):
+    """Both of MO-Gymnasium's vector envs, through autoresets (MOAsyncVectorEnv fails to start on
+    gymnasium 1.4 with mo-gymnasium 1.3.2: the pair the dependency caps exclude)."""
+    envs = vector_env([lambda: mo_gymnasium.make("MOMaze4-v0") for _ in range(3)])
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (3, 16)
     ended = np.zeros(3, dtype=bool)
