@@ -168,3 +168,13 @@ def test_reward_space_bounds_are_float32(env_id):
     assert env.reward_space.dtype == np.float32
     assert env.reward_dim == env.reward_space.shape[0]
     assert np.all(env.reward_space.low <= env.reward_space.high)
+
+
+@pytest.mark.parametrize("env_id", PACKAGE_IDS)
+def test_an_unknown_reset_option_is_a_value_error_naming_it(env_id):
+    env = gym.make(env_id)
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['strat'\]; this env takes \['"):
+        env.reset(seed=0, options={"strat": (1, 1)})
+    with pytest.raises(ValueError, match="options must be a dict or None"):
+        env.reset(seed=0, options=[("start", (1, 1))])
+    env.reset(seed=0, options={})  # an empty dict is no option

@@ -24,7 +24,7 @@ from mo_lcs_envs.core import observations
 from mo_lcs_envs.core.cells import SYMBOL_CODES, Cell
 from mo_lcs_envs.core.pareto import check_gamma, convex_coverage_set, discounted_steps, front_from_distances
 from mo_lcs_envs.core.time_limit import TimeLimited
-from mo_lcs_envs.core.validation import check_action, check_cell, check_render_mode
+from mo_lcs_envs.core.validation import check_action, check_cell, check_render_mode, check_reset_options
 
 Position = tuple[int, int]
 
@@ -246,7 +246,7 @@ class GridWorld(TimeLimited, gym.Env):
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        start = None if options is None else options.get("start")
+        start = check_reset_options(options, ("start",)).get("start")
         if start is not None:
             cell = self.check_open_cell(start, 'options["start"]')
         elif self._start_cell is None:

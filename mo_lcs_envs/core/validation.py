@@ -7,7 +7,7 @@ An action outside the space raises ``gymnasium.error.InvalidAction`` (never ``as
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -58,3 +58,18 @@ def check_positive_int(value: Any, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
         raise ValueError(f"{name} must be a positive int, got {value!r}")
     return int(value)
+
+
+def check_reset_options(options: Any, accepted: Sequence[str]) -> Mapping[str, Any]:
+    """``options`` (``{}`` for None) after checking it is a dict whose keys are all in ``accepted``.
+
+    Gymnasium's envs ignore keys they do not know; here a misspelt key (``"strat"``) would silently start
+    the episode somewhere else, so it is a ``ValueError``."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise ValueError(f"options must be a dict or None, got {options!r}")
+    unknown = sorted(str(key) for key in options if key not in accepted)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; this env takes {sorted(accepted)}")
+    return options

@@ -14,7 +14,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.spaces import Box
 from numpy.typing import NDArray
 
-from mo_lcs_envs.core.validation import check_action, check_render_mode
+from mo_lcs_envs.core.validation import check_action, check_render_mode, check_reset_options
 
 __all__ = ["MOMountainCarZeroThrottle"]
 
@@ -169,7 +169,9 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        """Reset as Gymnasium's Mountain Car does (position uniform in [-0.6, -0.4], velocity 0)."""
+        """Reset as Gymnasium's Mountain Car does (position uniform in [-0.6, -0.4], velocity 0; its
+        options ``low`` and ``high`` move those bounds)."""
+        check_reset_options(options, ("low", "high"))
         self._terminated = False
         return super().reset(seed=seed, options=options)
 

@@ -19,7 +19,11 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv
 
 from mo_lcs_envs.core.grid_world import COMPASS_MOVES, COMPASS_NAMES, GridWorld
-from mo_lcs_envs.core.validation import check_action, check_positive_int, check_render_mode
+from mo_lcs_envs.core.validation import (
+    check_action,
+    check_positive_int,
+    check_render_mode,
+)
 
 Position = tuple[int, int]
 
@@ -218,7 +222,8 @@ class GridParallelEnv(ParallelEnv):
         return np.array([rc for s in self._states for rc in self.tables.cells[s]], dtype=np.int64)
 
     def _start_options(self, options: Mapping[str, Any] | None) -> dict[str, Position]:
-        """``options["start"]``: a dict agent -> (row, col) (other option keys are ignored)."""
+        """``options["start"]``: a dict agent -> (row, col). Other keys are ignored, unlike the single-agent
+        envs: PettingZoo's ``parallel_api_test`` resets with ``options={"options": 1}``."""
         start = None if options is None else options.get("start")
         if start is None:
             return {}

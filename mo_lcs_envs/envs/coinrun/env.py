@@ -19,7 +19,13 @@ from gymnasium.error import ResetNeeded
 from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS
 from mo_lcs_envs.core.pareto import SearchBudgetExceeded, check_gamma, discounted_steps, non_dominated
 from mo_lcs_envs.core.time_limit import TimeLimited
-from mo_lcs_envs.core.validation import check_action, check_cell, check_positive_int, check_render_mode
+from mo_lcs_envs.core.validation import (
+    check_action,
+    check_cell,
+    check_positive_int,
+    check_render_mode,
+    check_reset_options,
+)
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.maps.coinrun_levels import LEVELS
 
@@ -252,8 +258,9 @@ class CoinRunBase(TimeLimited, gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         start = self.start
-        if options is not None and options.get("start") is not None:
-            start = self._checked_free_cell(options["start"], 'options["start"]')
+        chosen = check_reset_options(options, ("start",)).get("start")
+        if chosen is not None:
+            start = self._checked_free_cell(chosen, 'options["start"]')
         self.engine.reset(*start)
         self._engine_steps = self._decisions = self._coins_collected = 0
         self._coins_left = self.engine.coin_state()
