@@ -337,6 +337,16 @@ def test_bad_levels_raise_value_error(level, start, match):
         CoinRun(level, start=start)
 
 
+@pytest.mark.parametrize("env_id", ["MOCoinRunJumpLeft-Env1-v0", "MOCoinRunJumpLeft-Env5-v0"])
+def test_a_thesis_level_its_changed_dynamics_cannot_solve_is_a_value_error(env_id):
+    """procgen's 1 x 1.157 box cannot leave Jump Left's one-cell tunnel: the episode could never end on a
+    coin, so making the env says so (the level's own dynamics are fine, and other levels take procgen)."""
+    with pytest.raises(ValueError, match=r"no coin reachable .* physics='procgen'"):
+        gym.make(env_id, physics="procgen")
+    gym.make(env_id)
+    gym.make("MOCoinRunJumpBlock-Block4-v0", physics="procgen")
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [

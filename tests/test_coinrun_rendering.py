@@ -94,6 +94,8 @@ def test_frames_match_the_reference_drawing_and_are_fresh(physics):
     p = [0.05, 0.1, 0.35, 0.1, 0.3, 0.05, 0.05]  # mostly right and jump-right: coins get collected
     frames_with_fewer_coins = 0
     for name in LEVELS:
+        if physics == "procgen" and name.startswith("jump_left"):
+            continue  # procgen's taller box cannot leave Jump Left's tunnel: the env refuses the pair
         env = CoinRun(name, physics=physics, sub_actions=(2, 1), render_mode="rgb_array")
         env.reset(seed=0)
         renderer = env._get_renderer()

@@ -51,6 +51,8 @@ RIGHT_JUMP_BONUS = 150.0  # Action Bias: 150 per right-jump decision, and 150 on
 DEFAULT_COIN_VALUES: Mapping[str, float] = {"1": 60.0, "2": 30.0}  # Step vs Reward, thesis §5.6.2
 #: States a custom level's reachability check visits at most (about a second of search).
 REACHABILITY_BUDGET = 20_000
+#: States the same check visits on a thesis level whose start or dynamics were changed (milliseconds).
+CHANGED_DYNAMICS_BUDGET = 2_000
 #: States ``search`` (so ``shortest_decisions`` and ``pareto_front``) visits at most by default (two to
 #: three minutes; Jump Block's front needs 200,000-400,000) before it raises rather than answer incompletely.
 SEARCH_BUDGET = 1_000_000
@@ -188,7 +190,14 @@ class CoinRunBase(TimeLimited, gym.Env):
         self.action_names = eng.ACTION_NAMES
         self._setup_rewards()
         if self.level_name is None:
-            self._check_reachable()
+            self._check_reachable(REACHABILITY_BUDGET)
+        elif (start, tuple(self.sub_actions), physics, jump_noise) != (
+            None, DEFAULT_SUB_ACTIONS, "coinrun2018", None,
+        ):  # fmt: skip
+            # The thesis levels are known solvable with their own start and dynamics only: procgen's
+            # taller box, for one, cannot leave Jump Left's one-cell tunnel. A short search proves such a
+            # dead start. (A shorter max_engine_steps is a time limit, as for the grid worlds: no check.)
+            self._check_reachable(CHANGED_DYNAMICS_BUDGET)
 
         self._obs_cache: dict[tuple, np.ndarray] = {}
         # pareto_front's answers (or its budget error) per (gamma, start, horizon, max_states): the level
@@ -577,14 +586,14 @@ class CoinRunBase(TimeLimited, gym.Env):
     def _uniform(self) -> float:
         return float(self.np_random.random())
 
-    def _check_reachable(self) -> None:
+    def _check_reachable(self, budget: int) -> None:
         """Raise if no coin is reachable. First a flood fill over the non-wall cells: the 1 x 1 box only
         ever overlaps cells of the 4-connected region of its start, and the engine touches the 2 x 2 cells
         from its corner, so it can collect only coins within one cell (diagonals included) of that region;
         a coin farther is unreachable for certain. Then a bounded search of the dynamics, which raises
         only when it has provably visited every state reachable from the start: a large custom level
-        whose coins the search cannot settle within ``REACHABILITY_BUDGET`` states is accepted (never
-        rejected on a hunch)."""
+        whose coins the search cannot settle within ``budget`` states is accepted (never rejected on a
+        hunch)."""
         open_cells = {self.start}
         frontier = [self.start]
         while frontier:
@@ -606,13 +615,14 @@ class CoinRunBase(TimeLimited, gym.Env):
 
         saved = self.engine.get_state()
         try:
-            found = self._search(None, self.default_max_episode_steps, reached, REACHABILITY_BUDGET)
+            found = self._search(None, self.default_max_episode_steps, reached, budget)
         finally:
             self.engine.set_state(saved)
         if not reached(found) and self._search_exhausted:
             raise ValueError(
-                f"level has no coin reachable from start {self.start} with sub_actions={self.sub_actions} "
-                "(every reachable state was searched)"
+                f"level has no coin reachable from start {self.start} with sub_actions={self.sub_actions}, "
+                f"physics={self.physics!r}, max_engine_steps={self.max_engine_steps} (every reachable state "
+                "was searched)"
             )
 
     def _checked_sub_actions(self, sub_actions: Any) -> tuple[int, int]:
