@@ -67,11 +67,20 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
     created (``agent.save("run/moxcs.npz")``, as in AGENTS-SPEC §1).
     """
     target = Path(os.path.realpath(path))
-    target.parent.mkdir(parents=True, exist_ok=True)
+    if target.is_dir():
+        raise IsADirectoryError(f"cannot save an agent to {path}: it is a directory")
+    # The rename below would replace a read-only file that a plain write refuses (root included, whom
+    # os.access lets through): refuse it as a write would.
+    if target.exists() and (not os.access(target, os.W_OK) or not target.stat().st_mode & 0o222):
+        raise PermissionError(f"cannot save an agent to {path}: the file is read-only")
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(6)}.tmp")
-    # 0o666 minus the umask, as any file the user writes (tempfile's mkstemp would make it owner-only);
-    # the same rule as mo_lcs_envs/_files.py, which this package does not import.
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        # 0o666 minus the umask, as any file the user writes (tempfile's mkstemp would make it owner-only);
+        # the same rule as mo_lcs_envs/_files.py, which this package does not import.
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except OSError as error:  # name the user's path, not the hidden temporary one
+        raise type(error)(error.errno, f"cannot save an agent to {path}: {error.strerror}") from None
     try:
         with os.fdopen(fd, "wb") as f:
             text = json.dumps({"format": FORMAT, **meta}, default=_json_scalar)

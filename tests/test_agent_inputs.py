@@ -5,6 +5,7 @@ failure that waits until ``save``."""
 from __future__ import annotations
 
 import os
+import re
 import stat
 
 import gymnasium as gym
@@ -267,6 +268,31 @@ def test_save_creates_missing_folders(tmp_path):
     agent = make("MOXCS", spaces.Discrete(5))
     agent.save(tmp_path / "run" / "deeper" / "moxcs.npz")
     assert MOXCS.load(tmp_path / "run" / "deeper" / "moxcs.npz").seed == agent.seed
+
+
+def test_save_refuses_a_directory_and_a_read_only_file_and_names_the_users_path(tmp_path, monkeypatch):
+    agent = make("QLearning", spaces.Discrete(5))
+    with pytest.raises(IsADirectoryError, match="it is a directory"):
+        agent.save(tmp_path)
+    kept = tmp_path / "kept.npz"
+    agent.save(kept)
+    before = kept.read_bytes()
+    os.chmod(kept, 0o444)
+    agent.learn(chain("QLearning", spaces.Discrete(5), int), 2)
+    with pytest.raises(PermissionError, match="the file is read-only"):
+        agent.save(kept)  # a rename would replace it, even as root
+    assert kept.read_bytes() == before
+    os.chmod(kept, 0o644)
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr("agents._persistence.os.open", refuse)
+    target = tmp_path / "ro" / "agent.npz"
+    with pytest.raises(
+        PermissionError, match=re.escape(f"cannot save an agent to {target}: Permission denied")
+    ):
+        agent.save(target)
 
 
 @pytest.mark.parametrize("name", ["XCS", "MOXCS", "ParetoXCS"])
