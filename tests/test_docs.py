@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from PIL import Image
 
 import mo_lcs_envs
@@ -100,3 +101,18 @@ def test_benchmark_your_agent_example_runs(tmp_path):
         sys.modules.pop("my_agent", None)
     op = [row["op"]["mean"] for row in summary["checkpoints"]]
     assert op[-1] > op[0]  # it learns
+
+
+@pytest.mark.slow
+def test_stored_coinrun_fronts_match_a_fresh_search():
+    """docs/envs/coinrun_fronts.json keeps the CoinRun fronts (minutes of search) so that the docs check
+    stays fast; its fingerprints cannot see a change to the engine's code, so this searches them again."""
+    result = subprocess.run(
+        [sys.executable, "docs/generate.py", "--check", "--recompute-fronts"],
+        cwd=ROOT,
+        env={**os.environ, **HEADLESS},
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr

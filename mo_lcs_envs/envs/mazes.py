@@ -43,14 +43,16 @@ class MOMaze(GridWorld):
     with a small treasure against a far one with a large treasure, so the two objectives (steps and
     treasure) conflict. The maps are SPEC section 2's reconstruction of the thesis figures.
 
+    Map sizes are rows x columns.
+
     | id | map | final rewards (F, G[, H]) |
     |---|---|---|
     | `MOMaze4-v0` | Maze4, Fig 3.2 (8x8, 25 open cells) | (30, 100) |
     | `MOMaze5-v0` | Maze5, Fig 3.3 (9x9, 35 open cells) | (30, 100) |
     | `MOMaze6-v0` | Maze6, Fig 3.4 (9x9, 35 open cells) | (30, 100) |
-    | `MOMazeExample-v0` | Fig 3.1 (7x5) | (1, 10) |
-    | `MOCorridor-v0` | Fig 4.1 (8x3), actions west/east only | (100, 900) |
-    | `MOTriFinalMaze-v0` | Fig 4.17 (5x6) | (20, 100, 130) |
+    | `MOMazeExample-v0` | Fig 3.1 (5x7) | (1, 10) |
+    | `MOCorridor-v0` | Fig 4.1 (3x8), actions west/east only | (100, 900) |
+    | `MOTriFinalMaze-v0` | Fig 4.17 (6x5) | (20, 100, 130) |
 
     The chapter 3 reward setting is `final_rewards=(1, 10)`; chapter 4 sweeps `(R1, 130 - R1)` for
     `R1` in 20..110.
