@@ -549,3 +549,12 @@ def test_envs_with_the_same_dynamics_share_one_front_search(monkeypatch):
     noisy.reset(seed=0)
     noisy.pareto_front(0.9)
     assert len(calls) == 5
+
+
+def test_a_search_that_reaches_its_horizon_is_complete_whatever_it_visited():
+    """The budget is checked only while depths are left: the 3-decision search visits more than 10
+    states in its last depth and is still complete; the 4-decision one would go on, so it raises."""
+    env = gym.make("MOCoinRun-Env1-v0").unwrapped
+    assert env.search(horizon=3, max_states=10) == env.search(horizon=3)
+    with pytest.raises(SearchBudgetExceeded):
+        env.search(horizon=4, max_states=10)

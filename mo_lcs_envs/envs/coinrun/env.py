@@ -53,8 +53,9 @@ DEFAULT_COIN_VALUES: Mapping[str, float] = {"1": 60.0, "2": 30.0}  # Step vs Rew
 REACHABILITY_BUDGET = 20_000
 #: States the same check visits on a thesis level whose start or dynamics were changed (milliseconds).
 CHANGED_DYNAMICS_BUDGET = 2_000
-#: States ``search`` (so ``shortest_decisions`` and ``pareto_front``) visits at most by default (two to
-#: three minutes; Jump Block's front needs 200,000-400,000) before it raises rather than answer incompletely.
+#: States ``search`` (so ``shortest_decisions`` and ``pareto_front``) visits at most by default (a few
+#: minutes, about 4 on 2 shared cores; Jump Block's front needs 200,000-400,000) before it raises rather than
+#: answer incompletely.
 SEARCH_BUDGET = 1_000_000
 
 
@@ -486,7 +487,8 @@ class CoinRunBase(TimeLimited, gym.Env):
             frontier = nxt
             if not frontier or (stop is not None and stop(found)):
                 break
-            if len(seen) > budget:
+            # over budget only with depths left to search: after the last one the answer is complete
+            if len(seen) > budget and _depth < horizon - 1:
                 self._search_over_budget = True
                 break
         self._search_exhausted = not frontier
