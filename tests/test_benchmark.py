@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import subprocess
 import sys
 import types
@@ -498,3 +500,250 @@ def test_every_thesis_experiment_builds_its_agent_config():
         assert hasattr(config, "gamma"), name
         if experiment.agent in ("moxcs", "pareto-xcs", "pql"):  # multi-objective: learns as it is scored
             assert config.gamma == experiment.gamma or experiment.gamma == 1.0, name
+
+
+# ------------------------------------------------------------------ resuming: what a folder holds is kept
+def _bench(out, *extra: str) -> list[str]:
+    """`mo-lcs bench` of the random agent: 2 seeds of 20 problems (SMALL) unless ``extra`` says otherwise."""
+    args = ["bench", "--agent", "random", "--env", "MOMaze4-v0", "--problems", "20", "--eval-every", "10"]
+    return [*args, "--seeds", "2", "--workers", "1", "--no-progress", "--out", str(out), *extra]
+
+
+def _seed_files(out: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted((out / "seeds").iterdir())}
+
+
+@pytest.fixture
+def finished(tmp_path) -> Path:
+    """A finished 2-seed run of SMALL (no plots, to stay fast)."""
+    out = tmp_path / "finished"
+    run(Experiment(agent="random", seeds=(0, 1), **SMALL), out, progress=False, plots=False, workers=1)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        ("cut", "experiment.json is not a readable experiment file (not whole JSON"),
+        ("null", "experiment.json is not a readable experiment file (JSON null, not an object"),
+        ("list", "experiment.json is not a readable experiment file (a JSON array, not an object"),
+        ("missing", "holds seed results but no experiment.json"),
+    ],
+)
+def test_a_damaged_or_missing_experiment_json_never_lets_another_experiment_overwrite_seeds(
+    finished, capsys, damage, message
+):
+    stored = finished / "experiment.json"
+    {
+        "cut": lambda: stored.write_bytes(stored.read_bytes()[:50]),
+        "null": lambda: stored.write_text("null"),
+        "list": lambda: stored.write_text("[1, 2, 3]"),
+        "missing": stored.unlink,
+    }[damage]()
+    seeds = _seed_files(finished)
+    capsys.readouterr()
+    assert main(_bench(finished, "--problems", "10")) == 2  # another experiment: 10 problems, not 20
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
+    assert _seed_files(finished) == seeds
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"fingerprint": "0123456789abcdef"}, "seed_1.json holds a result of a different experiment"),
+        ({"version": 99}, "seed_1.json was written by a newer mo-lcs-envs (results version 99"),
+    ],
+)
+def test_a_seed_file_of_another_experiment_or_a_newer_version_is_never_overwritten(
+    finished, capsys, change, message
+):
+    path = finished / "seeds" / "seed_1.json"
+    path.write_text(json.dumps({**json.loads(path.read_text()), **change}))
+    seeds = _seed_files(finished)
+    capsys.readouterr()
+    assert main(_bench(finished)) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
+    assert _seed_files(finished) == seeds
+
+
+def _cut_curve(data):
+    data["curve"] = data["curve"][:1]
+    return data
+
+
+def _text_metric(data):
+    data["curve"][1]["thv"] = "a lot"
+    return data
+
+
+@pytest.mark.parametrize(
+    ("damage", "reason"),
+    [
+        (lambda text: "[1, 2, 3]", "a JSON array, not a result object"),
+        (lambda text: text[: len(text) // 2], "not whole JSON"),
+        (lambda text: "\x00garbage", "not whole JSON"),
+        (lambda text: json.dumps(_cut_curve(json.loads(text))), "its curve has 1 row(s), the experiment 3"),
+        (
+            lambda text: json.dumps(_text_metric(json.loads(text))),
+            'thv at problem 10 is "a lot", not a number',
+        ),
+        (lambda text: json.dumps({**json.loads(text), "version": 0}), "results version 0, this mo-lcs-envs"),
+    ],
+)
+def test_an_unreadable_seed_file_of_the_experiment_is_named_and_recomputed(finished, capsys, damage, reason):
+    path = finished / "seeds" / "seed_1.json"
+    path.write_text(damage(path.read_text()))
+    seed0 = (finished / "seeds" / "seed_0.json").read_bytes()
+    capsys.readouterr()
+    assert main(_bench(finished)) == 0
+    out = capsys.readouterr().out
+    assert f"{path} is unreadable ({reason}" in out and "): recomputing it" in out, out
+    assert "reusing the finished results of seed(s) 0 " in out and "running seed(s) 1 " in out
+    recomputed = json.loads(path.read_text())
+    assert recomputed["complete"] and len(recomputed["curve"]) == 3
+    assert (finished / "seeds" / "seed_0.json").read_bytes() == seed0
+
+
+def test_relearning_seed_0_for_a_missing_video_keeps_its_stored_result(finished, capsys):
+    pytest.importorskip("PIL")
+    path = finished / "seeds" / "seed_0.json"
+    # what a third-party agent that is not deterministic would have stored: other numbers than a relearn
+    path.write_text(json.dumps({**json.loads(path.read_text()), "learn_seconds": 123.0}))
+    stored = path.read_bytes()
+    for video in ("rollout.gif", "rollout.mp4"):
+        (finished / video).unlink(missing_ok=True)
+    capsys.readouterr()
+    summary = run(Experiment(agent="random", seeds=(0, 1), **SMALL), finished, progress=False, plots=False)
+    out = capsys.readouterr().out
+    assert "reusing the finished results of seed(s) 0, 1" in out
+    assert "relearning seed 0 for the rollout video" in out and "running seed(s)" not in out
+    assert (finished / "rollout.gif").is_file()
+    assert path.read_bytes() == stored
+    assert summary["learn_seconds"] >= 123.0  # the summary is made of the stored result too
+
+
+def test_an_out_dir_whose_seeds_cannot_be_written_is_refused_before_any_seed_learns(finished, capsys):
+    # as root a read-only folder is writable (the next test); a file in the way of seeds/ is not
+    shutil.rmtree(finished / "seeds")
+    (finished / "seeds").write_text("in the way")
+    capsys.readouterr()
+    assert main(_bench(finished)) == 2
+    captured = capsys.readouterr()
+    assert f"--out {finished}: cannot write in {finished / 'seeds'}" in captured.err
+    assert len(captured.err.strip().splitlines()) == 1 and "running seed(s)" not in captured.out
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes into read-only folders")
+@pytest.mark.parametrize("read_only", ["out", "seeds"])
+def test_a_read_only_out_dir_is_one_line_and_nothing_learns(finished, capsys, read_only):
+    folder = finished if read_only == "out" else finished / "seeds"
+    (finished / "seeds" / "seed_1.json").unlink()  # a seed left to learn, whose result could not be kept
+    seeds = _seed_files(finished)
+    folder.chmod(0o555)
+    try:
+        capsys.readouterr()
+        assert main(_bench(finished)) == 2
+        captured = capsys.readouterr()
+    finally:
+        folder.chmod(0o755)
+    assert f"cannot write in {folder}: Permission denied" in captured.err, captured.err
+    assert "Traceback" not in captured.err and "running seed(s)" not in captured.out
+    assert _seed_files(finished) == seeds
+
+
+def test_a_run_removes_the_temporaries_a_killed_write_left_and_only_those(finished):
+    leftovers = [
+        finished / ".rollout.mp4.0123456789ab.tmp.mp4",
+        finished / ".summary.json.0123456789ab.tmp",
+        finished / ".front.png.0123456789ab.png",
+        finished / ".write-check.0123456789ab.tmp",
+        finished / "seeds" / ".seed_1.json.0123456789ab.tmp",
+    ]
+    kept = [
+        finished / ".rollout.mp4.tmp.mp4",  # no token
+        finished / ".rollout.mp4.0123456789AB.tmp.mp4",  # not one of ours: tokens are lowercase
+        finished / ".notes.0123456789ab.txt",  # an extension that is not the target's
+        finished / "rollout.mp4.0123456789ab.tmp.mp4",  # not hidden
+        finished / ".config",
+    ]
+    for path in (*leftovers, *kept):
+        path.write_text("x")
+    assert main(_bench(finished)) == 0
+    assert [p for p in leftovers if p.exists()] == []
+    assert [p for p in kept if not p.exists()] == []
+
+
+@pytest.mark.skipif(os.name != "posix", reason="process groups")
+def test_ctrl_c_while_a_worker_writes_the_video_leaves_no_temporary_and_no_noise(tmp_path):
+    import signal
+    import time
+
+    from mo_lcs_envs.rendering import mp4_available
+
+    if not mp4_available():
+        pytest.skip("imageio-ffmpeg is not installed")
+    out = tmp_path / "run"
+    args = [sys.executable, "-m", "mo_lcs_envs.benchmark.cli", *_bench(out, "--problems", "2")]
+    process = subprocess.Popen(
+        [*args, "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 120
+    while not list(out.glob(".rollout.mp4.*")) and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    assert process.poll() is None, "the run ended before its video was being written"
+    os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends: the whole process group
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert err.strip().splitlines() == [
+        "mo-lcs: interrupted; finished seeds are kept and a rerun continues from them"
+    ]
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+
+
+def test_the_results_table_pads_its_columns_prints_noise_as_0_and_op_in_percent():
+    from mo_lcs_envs.benchmark import format_table
+
+    def stats(mean, std=0.0, low=None, high=None):
+        return {
+            "mean": mean,
+            "std": std,
+            "min": mean if low is None else low,
+            "max": mean if high is None else high,
+        }
+
+    summary = {
+        "experiment": {
+            "thesis": {"op": "100 % after 50 problems", "thv_ratio": "optimal after 1200 problems"}
+        },
+        "seeds": [0, 1, 2],
+        "final": {
+            "problem": 100,
+            "thv": stats(1234567.0, 234567.0, 1000000.0, 1500000.0),  # longer than the old fixed column
+            "thv_ratio": stats(1.0, 1.11e-16),
+            "op": stats(0.9, 0.05, 0.85, 1.0),
+            "op_per_weight": stats([1.0, 0.8]),
+            "igd": stats(-2.2e-17, 1e-13),
+        },
+        "learn_seconds": 1.0,
+        "eval_seconds": 1.0,
+        "eval_share": 0.5,
+    }
+    lines = format_table(summary).splitlines()
+    rows = {line.split("  ")[0]: line for line in lines[3:-1]}
+    assert lines[1].split() == ["metric", "ours", "thesis"] and set(lines[2]) == {"-"}
+    assert re.split(r"\s{2,}", rows["thv_ratio"])[1] == "1 ± 0 (1 .. 1)"
+    assert "90.0 ± 5 (85.0 .. 100.0)" in rows["op (%)"] and rows["op (%)"].endswith("100 % after 50 problems")
+    assert "100.0 80.0" in rows["op per weight (%)"]
+    assert "0 ± 0 (0 .. 0)" in rows["igd"] and "e-1" not in "\n".join(lines)
+    # every figure of the thesis starts in the same column, after the longest of ours
+    starts = {
+        line.index(figure) for line in lines for figure in ("100 % after", "optimal after") if figure in line
+    }
+    assert len(starts) == 1 and starts.pop() > rows["thv"].index(")")
+    assert lines[1].index("thesis") == rows["op (%)"].index("100 % after")

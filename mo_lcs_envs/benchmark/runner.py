@@ -7,7 +7,9 @@ Layout of an output folder::
     DIR/summary.json        mean and spread over seeds of every metric at every checkpoint
     DIR/*.png, rollout.gif  the plots and the rollout video (see ``mo_lcs_envs.benchmark.plots``)
 
-A killed run leaves only whole files behind; rerunning it skips the seeds whose file is there.
+A killed run leaves only whole files behind; rerunning it skips the seeds whose file is there. A seed file
+that is not a whole result of this experiment (cut short, edited, from an older results version) is said
+to be unreadable and recomputed; one of another experiment, or of a newer version, is an error.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -24,7 +27,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from mo_lcs_envs._files import write_atomically
+from mo_lcs_envs._files import check_writable, remove_leftovers, write_atomically
 from mo_lcs_envs.benchmark import agents_registry
 from mo_lcs_envs.benchmark.experiment import Experiment
 from mo_lcs_envs.evaluation.protocol import check_weights, evaluate
@@ -45,6 +48,12 @@ SUMMARY_METRICS = (
     "igd",
     "sparsity",
 )
+# What ``summarise`` averages from each curve row, and what the plots read: a stored seed must hold
+# numbers (or arrays of them) there.
+SUMMARISED = (*SUMMARY_METRICS, "env_steps", "op_per_weight", "steps_per_weight")
+PLOTTED = ("returns_start", "front_start", "start")
+# Printed as 0 in the table: the rounding noise of sums and differences (a std of 1.1e-16), not a value.
+NOISE = 1e-12
 
 
 class ExperimentMismatch(ValueError):
@@ -65,16 +74,31 @@ def _json_default(value: Any) -> Any:
     raise TypeError(f"cannot write {type(value).__name__} to JSON")
 
 
-def read_json(path: Path) -> Any | None:
-    """The JSON in ``path``, or ``None`` if it is missing or not whole (a run killed by an older version)."""
+class _Unreadable(Exception):
+    """A stored file that is there but is not what it should be; the message says why."""
+
+
+def read_json(path: Path) -> Any:
+    """The JSON in ``path`` (which may be ``null``): ``FileNotFoundError`` if there is no such file,
+    ``_Unreadable`` if it is not whole JSON (cut short by a full disk or a run killed by an older version,
+    or edited by hand), a ``ValueError`` for the CLI if it cannot be read at all (permissions, a folder)."""
     try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError):
-        return None
+        text = path.read_text()
+    except FileNotFoundError:
+        raise
+    except OSError as error:
+        raise ValueError(f"cannot read {path}: {error.strerror or error}") from None
+    except ValueError as error:  # not UTF-8
+        raise _Unreadable(f"not text: {error}") from None
+    try:
+        return json.loads(text)
+    except ValueError as error:
+        raise _Unreadable(f"not whole JSON: {error}") from None
 
 
 def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
-    """Create ``out`` for ``experiment``, or check that it already belongs to it."""
+    """Create ``out`` for ``experiment``, or check that it already belongs to it; check that it can be
+    written; remove the temporaries of writes a kill cut short."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
@@ -83,35 +107,137 @@ def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
     except OSError as error:
         raise ValueError(f"--out {out}: cannot create the folder ({error.strerror or error})") from None
     stored_path = out / "experiment.json"
-    stored = read_json(stored_path)
-    if stored is not None:
-        try:
-            previous = Experiment.from_dict(stored["experiment"])
-        except (KeyError, TypeError, ValueError):
-            raise ExperimentMismatch(f"{stored_path} is not an experiment file of this package") from None
-        if previous.fingerprint() != experiment.fingerprint():
-            changed = [
-                k for k, v in experiment.to_dict().items() if k != "seeds" and previous.to_dict().get(k) != v
-            ]
-            raise ExperimentMismatch(
-                f"{out} holds results of a different experiment (differs in {', '.join(changed)}); "
-                "choose another --out"
-            )
-    write_json_atomic(
-        stored_path, {"experiment": experiment.to_dict(), "fingerprint": experiment.fingerprint()}
-    )
+    try:
+        previous = _stored_experiment(stored_path)
+    except _Unreadable as error:
+        # taking it for missing would let this run overwrite the seeds it describes
+        raise ExperimentMismatch(
+            f"{stored_path} is not a readable experiment file ({error}), so the results in {out} cannot "
+            "be checked against this experiment; restore it or choose another --out"
+        ) from None
+    # seed files are only written after experiment.json: without it they cannot be told apart from
+    # another experiment's, which this run would overwrite
+    if previous is None and any((out / "seeds").glob("seed_*.json")):
+        raise ExperimentMismatch(
+            f"{out} holds seed results but no experiment.json to tell which experiment they belong to; "
+            "choose another --out"
+        )
+    if previous is not None and previous.fingerprint() != experiment.fingerprint():
+        changed = [
+            k for k, v in experiment.to_dict().items() if k != "seeds" and previous.to_dict().get(k) != v
+        ]
+        raise ExperimentMismatch(
+            f"{out} holds results of a different experiment (differs in {', '.join(changed)}); "
+            "choose another --out"
+        )
+    try:
+        # before any seed learns: a folder it could not be saved in would cost its whole learning
+        for folder in (out, out / "seeds"):
+            if folder.exists():  # seeds/ is made by the first seed's write (out/ is writable then)
+                check_writable(folder)
+                remove_leftovers(folder)
+        write_json_atomic(
+            stored_path, {"experiment": experiment.to_dict(), "fingerprint": experiment.fingerprint()}
+        )
+    except OSError as error:
+        raise ValueError(f"--out {out}: {error.strerror or error}") from None
     return out
+
+
+def _stored_experiment(path: Path) -> Experiment | None:
+    """The experiment in ``path`` (an ``experiment.json``), ``None`` if there is none, else ``_Unreadable``."""
+    try:
+        stored = read_json(path)
+    except FileNotFoundError:
+        return None
+    if not isinstance(stored, dict) or not isinstance(stored.get("experiment"), dict):
+        raise _Unreadable(f"{_json_type(stored)}, not an object with an 'experiment'")
+    try:
+        return Experiment.from_dict(stored["experiment"])
+    except (TypeError, ValueError) as error:
+        raise _Unreadable(f"its experiment is not valid: {error}") from None
 
 
 def seed_path(out: Path, seed: int) -> Path:
     return out / "seeds" / f"seed_{seed}.json"
 
 
-def finished_seed(out: Path, experiment: Experiment, seed: int) -> dict[str, Any] | None:
-    data = read_json(seed_path(out, seed))
-    if not data or data.get("fingerprint") != experiment.fingerprint() or not data.get("complete"):
+def finished_seed(
+    out: Path, experiment: Experiment, seed: int, log: Callable[[str], None] = print
+) -> dict[str, Any] | None:
+    """The stored result of ``seed`` to reuse, or ``None`` to compute it: there is none, or it is
+    unreadable (``log`` says why; the file belongs to this experiment, so recomputing it loses nothing).
+    A result of another experiment, or written by a newer version of this package, is an
+    ``ExperimentMismatch``, never overwritten."""
+    path = seed_path(out, seed)
+    try:
+        data = read_json(path)
+        _check_result(data, experiment, seed, path)
+    except FileNotFoundError:
+        return None
+    except _Unreadable as error:
+        log(f"{path} is unreadable ({error}): recomputing it")
         return None
     return data
+
+
+def _check_result(data: Any, experiment: Experiment, seed: int, path: Path) -> None:
+    """Raise ``_Unreadable`` if ``data`` is not a whole result of ``seed`` of ``experiment`` that
+    ``summarise`` and the plots can read (``ExperimentMismatch`` if it is another experiment's)."""
+    if not isinstance(data, dict):
+        raise _Unreadable(f"{_json_type(data)}, not a result object")
+    fingerprint = data.get("fingerprint")
+    if isinstance(fingerprint, str) and fingerprint != experiment.fingerprint():
+        raise ExperimentMismatch(
+            f"{path} holds a result of a different experiment (fingerprint {fingerprint}, this one "
+            f"{experiment.fingerprint()}); choose another --out"
+        )
+    version = data.get("version")
+    if isinstance(version, int) and not isinstance(version, bool) and version > RESULTS_VERSION:
+        raise ExperimentMismatch(
+            f"{path} was written by a newer mo-lcs-envs (results version {version}, this one reads "
+            f"{RESULTS_VERSION}); upgrade it or choose another --out"
+        )
+    if version != RESULTS_VERSION:
+        raise _Unreadable(f"results version {version!r}, this mo-lcs-envs reads {RESULTS_VERSION}")
+    if fingerprint is None:
+        raise _Unreadable("no experiment fingerprint")
+    if data.get("seed") != seed:
+        raise _Unreadable(f"it holds seed {data.get('seed')!r}")
+    if data.get("complete") is not True:
+        raise _Unreadable("not marked complete")
+    curve, checkpoints = data.get("curve"), experiment.checkpoints
+    if not isinstance(curve, list) or len(curve) != len(checkpoints):
+        rows = f"{len(curve)} row(s)" if isinstance(curve, list) else f"a {type(curve).__name__}"
+        raise _Unreadable(f"its curve has {rows}, the experiment {len(checkpoints)} checkpoints")
+    for row, problem in zip(curve, checkpoints, strict=True):
+        if not isinstance(row, dict) or row.get("problem") != problem:
+            raise _Unreadable(f"its curve has no row for problem {problem} where one is due")
+        for key in (*SUMMARISED, *PLOTTED):
+            if key in row and not _is_numbers(row[key]):
+                raise _Unreadable(f"{key} at problem {problem} is {_short(row[key])}, not a number")
+    for key in ("learn_seconds", "eval_seconds"):
+        if key in data and not _is_number(data[key]):
+            raise _Unreadable(f"{key} is {_short(data[key])}, not a number")
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _is_numbers(value: Any) -> bool:
+    """A number or a (nested) list of them: what ``np.asarray(value, dtype=float)`` takes."""
+    return _is_number(value) or (isinstance(value, list) and all(_is_numbers(v) for v in value))
+
+
+def _json_type(value: Any) -> str:
+    names = {dict: "a JSON object", list: "a JSON array", str: "a JSON string", bool: "a JSON boolean"}
+    return "JSON null" if value is None else names.get(type(value), "a JSON number")
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value, default=str)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 # ------------------------------------------------------------------ one seed
@@ -261,7 +387,7 @@ def _run_local(
     context = multiprocessing.get_context("spawn")  # fork and pygame/threads do not mix
     with context.Manager() as manager:
         queue = manager.Queue()
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_signals)
         try:
             pending = {
                 pool.submit(_queued_run, data, seed, str(out) if seed == media_seed else None, queue)
@@ -301,13 +427,32 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     processes = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own workers
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
-        process.terminate()
+        process.terminate()  # the worker unwinds its seed (``_worker_signals``) and exits
     for process in processes:
         process.join(timeout=5)
+        if process.is_alive():  # stuck in native code that does not return to Python: stop it hard
+            process.kill()
+            process.join(timeout=5)
+
+
+def _worker_signals() -> None:
+    """A pool worker leaves Ctrl-C (sent to the whole process group) to the main process, which stops
+    it with SIGTERM (``_stop``); SIGTERM then unwinds the seed, so the file being written (the video:
+    its temporary, its ffmpeg) is cleaned up rather than left behind, and the worker exits."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _exit_worker)
+
+
+def _exit_worker(signum, frame) -> None:
+    raise SystemExit(128 + signum)  # between seeds, multiprocessing exits on it without a traceback
 
 
 def _queued_run(data, seed, media, queue):
-    return run_seed(data, seed, media, lambda kind, n: queue.put((kind, n)))
+    try:
+        return run_seed(data, seed, media, lambda kind, n: queue.put((kind, n)))
+    except SystemExit as stop:
+        # the pool would report it as the seed's error and wait for the next seed: exit, unwound
+        os._exit(stop.code if isinstance(stop.code, int) else 1)
 
 
 def _drain(queue, progress) -> None:
@@ -416,26 +561,34 @@ def run(
     out_dir = prepare_out_dir(experiment, out)
     results: dict[int, dict[str, Any]] = {}
     for seed in experiment.seeds:
-        data = finished_seed(out_dir, experiment, seed)
+        data = finished_seed(out_dir, experiment, seed, log)
         if data is not None:
             results[seed] = data
     if results:
         log(f"reusing the finished results of seed(s) {', '.join(map(str, sorted(results)))} in {out_dir}")
-    pending = [s for s in experiment.seeds if s not in results]
-    media_seed = experiment.seeds[0] if experiment.seeds[0] in pending or _video_missing(out_dir) else None
-    if media_seed is not None and media_seed not in pending:
+    new = [s for s in experiment.seeds if s not in results]
+    pending = list(new)
+    media_seed = experiment.seeds[0] if experiment.seeds[0] in new or _video_missing(out_dir) else None
+    if media_seed is not None and media_seed not in new:
         pending.insert(0, media_seed)  # the video needs the learned agent: relearn that seed once
     workers = workers or min(len(pending), os.cpu_count() or 1) or 1
 
     def on_done(result: dict[str, Any]) -> None:
+        if result["seed"] in results:
+            # relearned only to draw the video: the stored result is what the summary was made of (an
+            # agent that is not deterministic would give other numbers), so it stays as it is
+            return
         write_json_atomic(seed_path(out_dir, result["seed"]), result)
         results[result["seed"]] = result
 
-    if pending:
+    if new:
         log(
-            f"running seed(s) {', '.join(map(str, pending))} of {experiment.name or experiment.env_id} "
+            f"running seed(s) {', '.join(map(str, new))} of {experiment.name or experiment.env_id} "
             f"({experiment.agent}, {experiment.problems} problems, backend {backend}, {workers} worker(s))"
         )
+    if media_seed is not None and media_seed not in new:
+        log(f"relearning seed {media_seed} for the rollout video (its stored result is kept)")
+    if pending:
         bars = _Progress(
             len(pending) * experiment.problems, len(pending) * len(experiment.checkpoints), progress
         )
@@ -499,26 +652,28 @@ def summarise(experiment: Experiment, seed_results: Sequence[Mapping[str, Any]])
 
 
 def format_table(summary: Mapping[str, Any], thesis: Mapping[str, str] | None = None) -> str:
-    """The final table: each metric's mean ± std over seeds, with the thesis' figure where there is one."""
+    """The final table: each metric's mean ± std over seeds, with the thesis' figure where there is one.
+    %OP is printed in percent, as the thesis gives it ("100 %"); ``summary.json`` keeps the fraction."""
     final = summary["final"]
     thesis = dict(thesis or summary["experiment"].get("thesis") or {})
     n = len(summary["seeds"])
-    lines = [f"after {final['problem']} problems, {n} seed(s): mean ± std (min .. max)"]
-    header = f"{'metric':<18} {'ours':<34} thesis"
-    lines += [header, "-" * len(header)]
+    rows = [("metric", "ours", "thesis")]
     for metric in SUMMARY_METRICS:
         if metric not in final:
             continue
-        s = final[metric]
-        ours = f"{_fmt(s['mean'])} ± {_fmt(s['std'])} ({_fmt(s['min'])} .. {_fmt(s['max'])})"
-        lines.append(f"{metric:<18} {ours:<34} {thesis.get(metric, '')}")
+        scale, label = (100, "op (%)") if metric == "op" else (1, metric)
+        mean, std, low, high = (_fmt(scale * final[metric][k]) for k in ("mean", "std", "min", "max"))
+        rows.append((label, f"{mean} ± {std} ({low} .. {high})", thesis.get(metric, "")))
     if "op_per_weight" in final:
         per = final["op_per_weight"]["mean"]
-        lines.append(f"{'op per weight':<18} " + " ".join(f"{v:.2f}" for v in per))
+        rows.append(("op per weight (%)", " ".join(_fmt(100 * v) for v in per), ""))
     if "steps_per_weight" in final:  # the greedy episode from the start: CoinRun's decisions to the coin
         per = final["steps_per_weight"]["mean"]
-        steps = " ".join(_fmt(v) for v in per)
-        lines.append(f"{'steps per weight':<18} {steps:<34} {thesis.get('steps', '')}".rstrip())
+        rows.append(("steps per weight", " ".join(_fmt(v) for v in per), thesis.get("steps", "")))
+    width = [max(len(row[i]) for row in rows) for i in range(2)]
+    table = [f"{name:<{width[0]}}  {ours:<{width[1]}}  {figure}".rstrip() for name, ours, figure in rows]
+    lines = [f"after {final['problem']} problems, {n} seed(s): mean ± std (min .. max)", table[0]]
+    lines += ["-" * max(map(len, table)), *table[1:]]
     lines.append(
         f"time: learning {summary['learn_seconds']:.1f} s, evaluation {summary['eval_seconds']:.1f} s "
         f"({100 * summary['eval_share']:.0f} % evaluation)"
@@ -526,10 +681,12 @@ def format_table(summary: Mapping[str, Any], thesis: Mapping[str, str] | None = 
     return "\n".join(lines)
 
 
-def _fmt(value: float) -> str:
+def _fmt(value: Any) -> str:
     value = float(value)
     if value != value:
         return "nan"
+    if abs(value) < NOISE:
+        return "0"
     if abs(value) >= 1000:
         return f"{value:,.0f}"
     return f"{value:.3g}" if abs(value) < 10 else f"{value:.1f}"
