@@ -747,3 +747,16 @@ def test_the_results_table_pads_its_columns_prints_noise_as_0_and_op_in_percent(
     }
     assert len(starts) == 1 and starts.pop() > rows["thv"].index(")")
     assert lines[1].index("thesis") == rows["op (%)"].index("100 % after")
+
+
+def test_a_closed_stdout_pipe_ends_the_cli_quietly():
+    """`mo-lcs list | head -1`: the reader leaves early; no traceback, the shell's SIGPIPE status."""
+    code = (
+        "import os, sys\n"
+        "r, w = os.pipe(); os.close(r); os.dup2(w, 1)\n"  # stdout: a pipe nobody reads any more
+        "from mo_lcs_envs.benchmark.cli import main\n"
+        "sys.exit(main(['list']))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 141, result.stderr
+    assert "Traceback" not in result.stderr and "BrokenPipe" not in result.stderr

@@ -285,6 +285,11 @@ def _main(args) -> int:
             "\nmo-lcs: interrupted; finished seeds are kept and a rerun continues from them", file=sys.stderr
         )
         return 143 if isinstance(interrupt, Terminated) else 130
+    except BrokenPipeError:
+        # the reader went away (`mo-lcs list | head`): stop quietly, as a shell tool does. Point stdout
+        # at /dev/null so that the interpreter's final flush does not raise again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, what the shell reports for a tool killed by a closed pipe
     return 0
 
 
