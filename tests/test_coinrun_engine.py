@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 from helpers import count_front_searches
 
+import mo_lcs_envs
 from mo_lcs_envs.envs.coinrun import SearchBudgetExceeded
 from mo_lcs_envs.envs.coinrun import engine as eng
-from mo_lcs_envs.envs.coinrun.env import CoinRun, MOCoinRun
+from mo_lcs_envs.envs.coinrun.env import CoinRun, CoinRunBase, MOCoinRun
 
 FLAT = (
     "A........A",
@@ -345,6 +346,21 @@ def test_a_thesis_level_its_changed_dynamics_cannot_solve_is_a_value_error(env_i
         gym.make(env_id, physics="procgen")
     gym.make(env_id)
     gym.make("MOCoinRunJumpBlock-Block4-v0", physics="procgen")
+
+
+def test_the_reachability_search_runs_only_when_a_thesis_level_changes_start_or_dynamics(monkeypatch):
+    calls = []
+    monkeypatch.setattr(CoinRunBase, "_check_reachable", lambda self, budget: calls.append(budget))
+    for env_id in mo_lcs_envs.ENV_IDS:
+        if "CoinRun" in env_id:
+            gym.make(env_id)
+    gym.make("CoinRun-Env1-v0", start=(9, 1))  # the level's own start
+    gym.make("CoinRun-Env1-v0", max_engine_steps=20)  # a time limit, not a change of dynamics
+    gym.make("CoinRun-Env1-v0", jump_noise="thesis")  # a noisy search proves nothing
+    assert calls == []
+    gym.make("CoinRun-Env1-v0", sub_actions=(2, 3))
+    gym.make("CoinRun-Env1-v0", physics="procgen")
+    assert len(calls) == 2
 
 
 @pytest.mark.parametrize(

@@ -51,7 +51,7 @@ RIGHT_JUMP_BONUS = 150.0  # Action Bias: 150 per right-jump decision, and 150 on
 DEFAULT_COIN_VALUES: Mapping[str, float] = {"1": 60.0, "2": 30.0}  # Step vs Reward, thesis §5.6.2
 #: States a custom level's reachability check visits at most (about a second of search).
 REACHABILITY_BUDGET = 20_000
-#: States the same check visits on a thesis level whose start or dynamics were changed (milliseconds).
+#: States the same check visits on a thesis level whose start or dynamics were changed (under a second).
 CHANGED_DYNAMICS_BUDGET = 2_000
 #: States ``search`` (so ``shortest_decisions`` and ``pareto_front``) visits at most by default (a few
 #: minutes, about 4 on 2 shared cores; Jump Block's front needs 200,000-400,000) before it raises rather than
@@ -192,12 +192,11 @@ class CoinRunBase(TimeLimited, gym.Env):
         self._setup_rewards()
         if self.level_name is None:
             self._check_reachable(REACHABILITY_BUDGET)
-        elif (start, tuple(self.sub_actions), physics, jump_noise) != (
-            None, DEFAULT_SUB_ACTIONS, "coinrun2018", None,
-        ):  # fmt: skip
+        elif (self.start, self.sub_actions, physics) != (level_start, DEFAULT_SUB_ACTIONS, "coinrun2018"):
             # The thesis levels are known solvable with their own start and dynamics only: procgen's
             # taller box, for one, cannot leave Jump Left's one-cell tunnel. A short search proves such a
-            # dead start. (A shorter max_engine_steps is a time limit, as for the grid worlds: no check.)
+            # dead start. Not checked: a shorter max_engine_steps (a time limit, as for the grid worlds)
+            # and jump noise (the search draws one outcome per jump, so it proves nothing).
             self._check_reachable(CHANGED_DYNAMICS_BUDGET)
 
         self._obs_cache: dict[tuple, np.ndarray] = {}
