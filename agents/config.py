@@ -60,57 +60,62 @@ thesis names no neighbourhood: T = 2, each weight and its nearest, as for Mounta
 neighbour update of §4.2.1 is on, as in every MOXCS preset."""
 
 
-def _is_int(value: Any) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+def integer_field(config: Any, name: str, low: int) -> bool:
+    """Whether ``config.name`` is an int ``>= low``; a numpy integer or an integral float (``500.0``, as
+    JSON may give) is stored back as a Python int, a fractional one (``2.5``) is refused, never
+    truncated."""
+    value = getattr(config, name)
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    if not isinstance(value, numbers.Integral) or isinstance(value, bool) or value < low:
+        return False
+    object.__setattr__(config, name, int(value))
+    return True
+
+
+def real_field(value: Any, low: float, high: float = math.inf, *, open_low: bool = False) -> bool:
+    """Whether ``value`` is a finite real in ``[low, high]`` (``(low, high]`` with ``open_low``); the type
+    is tested first, so that ``"x"`` is refused rather than raising from the comparison."""
+    return _is_number(value) and (low < value if open_low else low <= value) and value <= high
+
+
+def first_failure(config: Any, rules: Any) -> None:
+    """Raise ``ValueError`` naming the first ``(field, ok)`` of ``rules`` that is not ok."""
+    for name, ok in rules:
+        if not ok:
+            raise ValueError(
+                f"{type(config).__name__}.{name} is out of range or of the wrong type: {getattr(config, name)!r}"
+            )
 
 
 def _check(config: Any) -> None:
-    """Shared validation: raise ``ValueError`` naming the first field of the wrong type or out of range.
-
-    Each rule checks the type before the range, so that ``beta="x"`` is a ``ValueError`` naming
-    ``beta`` rather than a ``TypeError`` from the comparison; counts and thresholds must be integers
-    (``theta_ga=2.5`` is refused, not truncated)."""
+    """Shared validation of the XCS fields: a ``ValueError`` naming the first field of the wrong type or
+    out of range (``beta="x"`` is one, not a ``TypeError`` from a comparison)."""
     c = config
-
-    def real(name: str, low: float, high: float = math.inf, *, open_low: bool = False) -> tuple[str, Any]:
-        value = getattr(c, name)
-        return (
-            name,
-            lambda: _is_number(value) and (low < value if open_low else low <= value) and value <= high,
-        )
-
-    def integer(name: str, low: int) -> tuple[str, Any]:
-        value = getattr(c, name)
-        return name, lambda: _is_int(value) and value >= low
-
-    rules: list[tuple[str, Any]] = [
-        integer("n", 1),
-        real("beta", 0.0, 1.0, open_low=True),
-        real("alpha", 0.0, 1.0, open_low=True),
-        real("epsilon_0", 0.0, open_low=True),
-        real("nu", 0.0, open_low=True),
-        real("gamma", 0.0, 1.0),
-        integer("theta_ga", 0),
-        real("chi", 0.0, 1.0),
-        real("mu", 0.0, 1.0),
-        integer("theta_del", 0),
-        real("delta", 0.0, 1.0),
-        integer("theta_sub", 0),
-        real("p_hash", 0.0, 1.0),
-        ("epsilon_i", lambda: all(v >= 0.0 for v in _values(c.epsilon_i))),
-        ("f_i", lambda: all(v > 0.0 for v in _values(c.f_i))),
-        real("p_explore", 0.0, 1.0),
-        ("theta_mna", lambda: c.theta_mna is None or (_is_int(c.theta_mna) and c.theta_mna >= 1)),
-        ("selection", lambda: c.selection in SELECTIONS),
-        real("tau", 0.0, 1.0, open_low=True),
-        integer("s_0", 0),
-        ("child_initial", lambda: c.child_initial in CHILD_INITIALS),
-    ]
-    for name, ok in rules:
-        if not ok():
-            raise ValueError(
-                f"{type(c).__name__}.{name} is out of range or of the wrong type: {getattr(c, name)!r}"
-            )
+    first_failure(c, [
+        ("n", integer_field(c, "n", 1)),
+        ("beta", real_field(c.beta, 0.0, 1.0, open_low=True)),
+        ("alpha", real_field(c.alpha, 0.0, 1.0, open_low=True)),
+        ("epsilon_0", real_field(c.epsilon_0, 0.0, open_low=True)),
+        ("nu", real_field(c.nu, 0.0, open_low=True)),
+        ("gamma", real_field(c.gamma, 0.0, 1.0)),
+        ("theta_ga", integer_field(c, "theta_ga", 0)),
+        ("chi", real_field(c.chi, 0.0, 1.0)),
+        ("mu", real_field(c.mu, 0.0, 1.0)),
+        ("theta_del", integer_field(c, "theta_del", 0)),
+        ("delta", real_field(c.delta, 0.0, 1.0)),
+        ("theta_sub", integer_field(c, "theta_sub", 0)),
+        ("p_hash", real_field(c.p_hash, 0.0, 1.0)),
+        # _check_initial_values has made these numbers (or tuples of them) already
+        ("epsilon_i", all(v >= 0.0 for v in _values(c.epsilon_i))),
+        ("f_i", all(v > 0.0 for v in _values(c.f_i))),
+        ("p_explore", real_field(c.p_explore, 0.0, 1.0)),
+        ("theta_mna", c.theta_mna is None or integer_field(c, "theta_mna", 1)),
+        ("selection", c.selection in SELECTIONS),
+        ("tau", real_field(c.tau, 0.0, 1.0, open_low=True)),
+        ("s_0", integer_field(c, "s_0", 0)),
+        ("child_initial", c.child_initial in CHILD_INITIALS),
+    ])  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -342,13 +347,12 @@ class MOXCSConfig:
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=True)
         _check(self)
-        if not (isinstance(self.n_weights, int) and self.n_weights >= 1):
-            raise ValueError(f"MOXCSConfig.n_weights is out of range: {self.n_weights!r}")
+        first_failure(self, [("n_weights", integer_field(self, "n_weights", 1))])
         if self.scalarisation not in SCALARISATIONS:
             raise ValueError(
                 f"MOXCSConfig.scalarisation must be one of {SCALARISATIONS}, got {self.scalarisation!r}"
             )
-        if not (isinstance(self.n_neighbours, int) and 1 <= self.n_neighbours <= self.n_weights):
+        if not (integer_field(self, "n_neighbours", 1) and self.n_neighbours <= self.n_weights):
             raise ValueError(f"MOXCSConfig.n_neighbours must be in [1, n_weights], got {self.n_neighbours!r}")
 
     def replace(self, **changes: Any) -> MOXCSConfig:

@@ -29,7 +29,7 @@ import numpy as np
 
 from agents._checks import check_weights, preference
 from agents._pareto import non_dominated
-from agents.config import SELECTIONS
+from agents.config import SELECTIONS, first_failure, integer_field, real_field
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
@@ -114,16 +114,13 @@ class ParetoXCSConfig:
             core_config(self)  # the XCS fields, validated by XCSConfig
         except ValueError as error:  # name this class, not the core's view of it
             raise ValueError(str(error).replace("XCSConfig.", "ParetoXCSConfig.", 1)) from None
-        checks = (
+        first_failure(self, [
             ("distance", self.distance in DISTANCES),
             ("selection", self.selection in ACTION_SELECTIONS),
             ("ga_selection", self.ga_selection in SELECTIONS),
-            ("history_size", self.history_size is None or (int(self.history_size) >= 1)),
-            ("tolerance", self.tolerance >= 0.0),
-        )
-        for name, ok in checks:
-            if not ok:
-                raise ValueError(f"ParetoXCSConfig.{name} is out of range: {getattr(self, name)!r}")
+            ("history_size", self.history_size is None or integer_field(self, "history_size", 1)),
+            ("tolerance", real_field(self.tolerance, 0.0)),
+        ])  # fmt: skip
 
     def replace(self, **changes: Any) -> ParetoXCSConfig:
         """A copy with some fields changed (``dataclasses.replace``)."""

@@ -308,12 +308,12 @@ def test_explain_names_the_chosen_action_with_a_start(name, start):
     assert str(explanation).splitlines()[-1].startswith(f"action: {agent.action_names[chosen - start]}")
 
 
-@pytest.mark.parametrize("config", ["XCSConfig", "MOXCSConfig"])
+@pytest.mark.parametrize("config", ["XCSConfig", "MOXCSConfig", "ParetoXCSConfig"])
 @pytest.mark.parametrize(
     ("field", "value"),
     [
         ("theta_ga", 2.5),
-        ("theta_del", 20.0),
+        ("theta_del", 20.5),
         ("n", True),
         ("beta", "x"),
         ("gamma", float("nan")),
@@ -326,3 +326,24 @@ def test_lcs_config_fields_of_the_wrong_type_are_value_errors_naming_the_field(c
     cls = getattr(agents, config)
     with pytest.raises(ValueError, match=rf"^{config}\.{field} is out of range or of the wrong type"):
         cls(**{field: value})
+
+
+@pytest.mark.parametrize(
+    ("config", "field", "value"),
+    [("ParetoXCSConfig", "tolerance", "x"), ("ParetoXCSConfig", "history_size", 2.5),
+     ("ParetoXCSConfig", "history_size", "x"), ("MOXCSConfig", "n_weights", 2.5)],
+)  # fmt: skip
+def test_agent_specific_config_fields_of_the_wrong_type_are_value_errors(config, field, value):
+    import agents
+
+    with pytest.raises(ValueError, match=rf"^{config}\.{field} is out of range or of the wrong type"):
+        getattr(agents, config)(**{field: value})
+
+
+def test_integer_fields_take_numpy_ints_and_integral_floats_as_python_ints():
+    """A file saved with theta_ga=500.0, or a config built from numpy counts, still loads and builds."""
+    config = XCSConfig(theta_ga=500.0, n=np.int64(700), theta_mna=np.int32(2))
+    assert (config.theta_ga, config.n, config.theta_mna) == (500, 700, 2)
+    assert all(type(v) is int for v in (config.theta_ga, config.n, config.theta_mna))
+    moxcs = MOXCSConfig(n_weights=np.int64(5), n_neighbours=2.0)
+    assert (moxcs.n_weights, moxcs.n_neighbours) == (5, 2) and type(moxcs.n_weights) is int
