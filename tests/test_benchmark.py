@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -178,6 +179,11 @@ def broken_agents(monkeypatch):
     module = types.ModuleType("broken_agents")
     for cls in (FromEnv, NeedsTable, NoAct, FailsInside):
         setattr(module, cls.__name__, cls)
+    # callables without a __name__ of their own
+    module.Partial = functools.partial(NeedsTable, table=7)
+    module.Factory = type(
+        "Factory", (), {"__call__": lambda self, action_space: NeedsTable(action_space, 8)}
+    )()
     monkeypatch.setitem(sys.modules, "broken_agents", module)
 
 
@@ -345,6 +351,8 @@ def test_a_third_party_constructor_is_called_as_its_signature_says(broken_agents
 
     env = gym.make("MOMaze4-v0")
     assert make_agent("broken_agents:NeedsTable", env, 0, {"table": 3}).table == 3
+    assert make_agent("broken_agents:Partial", env, 0).table == 7
+    assert make_agent("broken_agents:Factory", env, 0).table == 8
     # the signature fits: a TypeError raised inside the constructor is the agent's own bug, shown as itself
     with pytest.raises(TypeError, match="has no len"):
         make_agent("broken_agents:FailsInside", env, 0)

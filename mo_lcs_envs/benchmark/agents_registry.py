@@ -189,8 +189,10 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
     ``cls(obs_space, action_space, [reward_dim=], config=<cls>Config(**config), seed=)``, else a third
     party's ``cls(**config)`` given whichever of ``observation_space``, ``action_space``, ``reward_dim``
     and ``seed`` its ``__init__`` names, by keyword."""
+    # a module attribute may be any callable (functools.partial, a factory object), not only a class
+    name = getattr(cls, "__name__", type(cls).__name__)
     if hasattr(cls, "from_env"):
-        label = f"{cls.__name__}.from_env()"
+        label = f"{name}.from_env()"
         return _call_checked(cls.from_env, label, (env,), {"seed": seed}, config, offers="the env and seed")
     reward_dim = getattr(env.unwrapped, "reward_dim", 1)
     if baseline:
@@ -212,7 +214,7 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
     takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
     harness = {name: value for name, value in offered.items() if name in parameters or takes_any}
     offers = "observation_space, action_space, reward_dim and seed to the parameters so named"
-    return _call_checked(cls, f"{cls.__name__}()", (), harness, config, offers=offers)
+    return _call_checked(cls, f"{name}()", (), harness, config, offers=offers)
 
 
 def _call_checked(

@@ -626,7 +626,7 @@ def summarise(experiment: Experiment, seed_results: Sequence[Mapping[str, Any]])
     checkpoints = []
     for i, problem in enumerate(experiment.checkpoints):
         row: dict[str, Any] = {"problem": problem}
-        for metric in (*SUMMARY_METRICS, "env_steps", "op_per_weight", "steps_per_weight"):
+        for metric in SUMMARISED:
             values = [c[i][metric] for c in curves if metric in c[i]]
             if not values:
                 continue
