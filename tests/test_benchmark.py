@@ -618,8 +618,9 @@ def test_relearning_seed_0_for_a_missing_video_keeps_its_stored_result(finished,
     pytest.importorskip("PIL")
     path = finished / "seeds" / "seed_0.json"
     # what a third-party agent that is not deterministic would have stored: other numbers than a relearn
-    path.write_text(json.dumps({**json.loads(path.read_text()), "learn_seconds": 123.0}))
-    stored = path.read_bytes()
+    kept = {**json.loads(path.read_text()), "learn_seconds": 123.0}
+    policy_map = kept.pop("policy_map")  # stored by a run that drew no map: the relearn brings it back
+    path.write_text(json.dumps(kept))
     for video in ("rollout.gif", "rollout.mp4"):
         (finished / video).unlink(missing_ok=True)
     capsys.readouterr()
@@ -628,7 +629,7 @@ def test_relearning_seed_0_for_a_missing_video_keeps_its_stored_result(finished,
     assert "reusing the finished results of seed(s) 0, 1" in out
     assert "relearning seed 0 for the rollout video" in out and "running seed(s)" not in out
     assert (finished / "rollout.gif").is_file()
-    assert path.read_bytes() == stored
+    assert json.loads(path.read_text()) == {**kept, "policy_map": policy_map}  # the numbers as stored
     assert summary["learn_seconds"] >= 123.0  # the summary is made of the stored result too
 
 

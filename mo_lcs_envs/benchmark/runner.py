@@ -52,6 +52,8 @@ SUMMARY_METRICS = (
 # numbers (or arrays of them) there.
 SUMMARISED = (*SUMMARY_METRICS, "env_steps", "op_per_weight", "steps_per_weight")
 PLOTTED = ("returns_start", "front_start", "start")
+# What a seed result says of the media drawn from its agent (the policy map, the rollout video files).
+MEDIA_FIELDS = ("policy_map", "rollout_video")
 # Printed as 0 in the table: the rounding noise of sums and differences (a std of 1.1e-16), not a value.
 NOISE = 1e-12
 
@@ -574,9 +576,15 @@ def run(
     workers = workers or min(len(pending), os.cpu_count() or 1) or 1
 
     def on_done(result: dict[str, Any]) -> None:
-        if result["seed"] in results:
-            # relearned only to draw the video: the stored result is what the summary was made of (an
-            # agent that is not deterministic would give other numbers), so it stays as it is
+        stored = results.get(result["seed"])
+        if stored is not None:
+            # relearned only to draw the video: the stored numbers are what the summary was made of (an
+            # agent that is not deterministic would give others), so they stay; only the media fields,
+            # which describe the files just drawn, are taken from the new run
+            media = {key: result[key] for key in MEDIA_FIELDS if key in result}
+            if any(stored.get(key) != value for key, value in media.items()):
+                stored.update(media)
+                write_json_atomic(seed_path(out_dir, result["seed"]), stored)
             return
         write_json_atomic(seed_path(out_dir, result["seed"]), result)
         results[result["seed"]] = result
