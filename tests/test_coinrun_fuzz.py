@@ -7,7 +7,7 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import mo_lcs_envs
@@ -25,7 +25,12 @@ IDS = [i for i in mo_lcs_envs.ENV_IDS if "CoinRun" in i]
     noise=st.booleans(),
 )
 def test_any_action_sequence_stays_inside_and_rewards_in_bounds(env_id, physics, n1, n2, actions, noise):
-    env = gym.make(env_id, physics=physics, sub_actions=(n1, n2), jump_noise="thesis" if noise else None)
+    try:
+        env = gym.make(env_id, physics=physics, sub_actions=(n1, n2), jump_noise="thesis" if noise else None)
+    except ValueError as error:
+        # a level these dynamics provably cannot solve (Jump Left with procgen's taller box) is refused
+        assert "no coin reachable" in str(error)
+        assume(False)
     base = env.unwrapped
     env.reset(seed=0)
     for action in actions:
