@@ -202,43 +202,22 @@ def replay_return(env_id: str, actions: list[int], gamma: float) -> list[float]:
 
 
 def search_front(env_id: str, unwrapped: Any) -> dict[str, Any]:
-    """``unwrapped.pareto_front(FRONT_GAMMA)`` with its default budget, as a stored entry.
-
-    The env's ``search`` is watched while the front is searched (its ``stop`` is called once per
-    completed depth with the outcomes found so far), so that a search that runs out of budget still
-    tells how deep it got and what it found there, without a second search of minutes."""
-    seen: dict[str, Any] = {"depth": 0, "found": {}}
-    search = unwrapped.search
-
-    def watched_search(*args: Any, **kwargs: Any) -> Any:
-        call = inspect.signature(search).bind(*args, **kwargs)
-        call.apply_defaults()
-        stop = call.arguments["stop"]
-
-        def counting_stop(found: dict[tuple, list[int]]) -> bool:
-            seen["depth"] += 1
-            seen["found"] = found
-            return stop is not None and bool(stop(found))
-
-        call.arguments["stop"] = counting_stop
-        return search(*call.args, **call.kwargs)
-
+    """``unwrapped.pareto_front(FRONT_GAMMA)`` with its default budget, as a stored entry. A search that
+    runs out of budget is stored with the depth it completed and the front of what it found there (the
+    error carries both), never as the front."""
     entry: dict[str, Any] = {"fingerprint": front_fingerprint(unwrapped)}
-    unwrapped.search = watched_search
     try:
         front = unwrapped.pareto_front(FRONT_GAMMA)
         entry.update(complete=True, front=[[float(v) for v in point] for point in front])
-    except SearchBudgetExceeded:
+    except SearchBudgetExceeded as error:
         # breadth-first: every sequence of at most `depth` decisions was expanded before the budget ran out
         returns = [
             replay_return(env_id, path, FRONT_GAMMA)
-            for outcome, path in seen["found"].items()
+            for outcome, path in error.found.items()
             if "dead" not in outcome
         ]
         partial = non_dominated(returns) if returns else np.zeros((0, 2))
-        entry.update(complete=False, depth=seen["depth"], front=[[float(v) for v in p] for p in partial])
-    finally:
-        del unwrapped.search  # the class's method again
+        entry.update(complete=False, depth=error.depth, front=[[float(v) for v in p] for p in partial])
     return entry
 
 

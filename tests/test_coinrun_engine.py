@@ -572,5 +572,7 @@ def test_a_search_that_reaches_its_horizon_is_complete_whatever_it_visited():
     states in its last depth and is still complete; the 4-decision one would go on, so it raises."""
     env = gym.make("MOCoinRun-Env1-v0").unwrapped
     assert env.search(horizon=3, max_states=10) == env.search(horizon=3)
-    with pytest.raises(SearchBudgetExceeded):
+    with pytest.raises(SearchBudgetExceeded) as error:
         env.search(horizon=4, max_states=10)
+    # what it had searched completely goes with the error, for a caller that can use a partial answer
+    assert error.value.depth == 3 and error.value.found == env.search(horizon=3)

@@ -16,7 +16,16 @@ DUPLICATE_ATOL = 1e-12
 
 class SearchBudgetExceeded(RuntimeError):
     """A front search visited more states than its budget before it finished, so its answer would be
-    incomplete (CoinRun's ``search`` and ``pareto_front``); a ``RuntimeError``."""
+    incomplete (CoinRun's ``search`` and ``pareto_front``); a ``RuntimeError``.
+
+    ``depth`` is the number of decisions it had searched completely (breadth-first: every sequence that
+    long or shorter) and ``found`` what those sequences reach (``outcome -> actions``, as ``search``
+    returns), for a caller that can use a partial answer if it says so."""
+
+    def __init__(self, message: str, *, depth: int = 0, found: dict | None = None) -> None:
+        super().__init__(message)
+        self.depth = depth
+        self.found = dict(found or {})
 
 
 def as_points(points: Iterable[Iterable[float]] | np.ndarray, *, name: str = "points") -> np.ndarray:

@@ -446,7 +446,9 @@ class CoinRunBase(TimeLimited, gym.Env):
             raise SearchBudgetExceeded(
                 f"the search visited more than {max_states:,} states without finishing (from "
                 f"{self.start if start is None else start}, {len(found)} outcome(s) found so far): pass a "
-                "smaller horizon= or a larger max_states="
+                "smaller horizon= or a larger max_states=",
+                depth=self._search_depth,
+                found=found,
             )
         return found
 
@@ -464,6 +466,7 @@ class CoinRunBase(TimeLimited, gym.Env):
         frontier: list[tuple[tuple, tuple, list[int], int]] = [(root, (), [], 0)]
         found: dict[tuple, list[int]] = {}
         per_decision = sum(self.sub_actions)
+        self._search_depth = 0  # depths searched completely, for SearchBudgetExceeded
         for _depth in range(horizon):
             nxt = []
             for state, coins, path, steps in frontier:
@@ -484,6 +487,7 @@ class CoinRunBase(TimeLimited, gym.Env):
                     seen.add(key)
                     nxt.append((engine.get_state(), got, [*path, action], steps + used))
             frontier = nxt
+            self._search_depth = _depth + 1
             if not frontier or (stop is not None and stop(found)):
                 break
             # over budget only with depths left to search: after the last one the answer is complete
@@ -538,7 +542,7 @@ class CoinRunBase(TimeLimited, gym.Env):
                 self._front_cache[key] = error
         cached = self._front_cache[key]
         if isinstance(cached, SearchBudgetExceeded):
-            raise SearchBudgetExceeded(*cached.args)
+            raise SearchBudgetExceeded(*cached.args, depth=cached.depth, found=cached.found)
         return cached.copy()
 
     def has_pareto_front(self, gamma: float = 1.0) -> bool:
