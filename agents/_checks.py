@@ -86,3 +86,13 @@ def check_env_spaces(agent: Any, env: Any) -> None:
             f"the env's spaces ({env.observation_space}, {env.action_space}) differ from the agent's "
             f"({agent.observation_space}, {agent.action_space})"
         )
+
+
+def first_failure(config: Any, rules: Any) -> None:
+    """Raise ``ValueError`` naming the first ``(field, ok)`` of ``rules`` whose ``ok`` is false: the
+    validation loop of every agent's config."""
+    for name, ok in rules:
+        if not ok:
+            raise ValueError(
+                f"{type(config).__name__}.{name} is out of range or of the wrong type: {getattr(config, name)!r}"
+            )

@@ -169,12 +169,5 @@ def epsilon_rules(config: Any) -> list[tuple[str, bool]]:
     ]
 
 
-def check_rules(config: Any, rules: list[tuple[str, bool]]) -> None:
-    """Raise ``ValueError`` naming the first field of ``config`` whose rule fails."""
-    for name, ok in rules:
-        if not ok:
-            raise ValueError(f"{type(config).__name__}.{name} is out of range: {getattr(config, name)!r}")
-
-
 def finite_or_none(value: float) -> float | None:
     return None if math.isinf(value) else float(value)

@@ -14,6 +14,8 @@ import numbers
 from dataclasses import dataclass
 from typing import Any
 
+from agents._checks import first_failure
+
 SELECTIONS = ("roulette", "tournament")
 SCALARISATIONS = ("linear", "tchebycheff")
 CHILD_INITIALS: tuple[str, ...] = ("averaged", "crossover", "error")
@@ -77,15 +79,6 @@ def real_field(value: Any, low: float, high: float = math.inf, *, open_low: bool
     """Whether ``value`` is a finite real in ``[low, high]`` (``(low, high]`` with ``open_low``); the type
     is tested first, so that ``"x"`` is refused rather than raising from the comparison."""
     return _is_number(value) and (low < value if open_low else low <= value) and value <= high
-
-
-def first_failure(config: Any, rules: Any) -> None:
-    """Raise ``ValueError`` naming the first ``(field, ok)`` of ``rules`` that is not ok."""
-    for name, ok in rules:
-        if not ok:
-            raise ValueError(
-                f"{type(config).__name__}.{name} is out of range or of the wrong type: {getattr(config, name)!r}"
-            )
 
 
 def _check(config: Any) -> None:

@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from agents._checks import check_weights, preference
+from agents._checks import check_weights, first_failure, preference
 from agents._pareto import non_dominated
-from agents.config import SELECTIONS, first_failure, integer_field, real_field
+from agents.config import SELECTIONS, integer_field, real_field
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config

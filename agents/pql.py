@@ -28,6 +28,7 @@ from agents._checks import (
     check_reward_dim,
     check_seed,
     check_vector,
+    first_failure,
     preference,
 )
 from agents._pareto import DOMINATES, compare, hypervolume_2d, nd_filter, non_dominated
@@ -73,7 +74,7 @@ class ParetoQLearningConfig:
     untried actions score 0."""
 
     def __post_init__(self) -> None:
-        tab.check_rules(
+        first_failure(
             self,
             [
                 *tab.epsilon_rules(self),

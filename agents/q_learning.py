@@ -16,7 +16,14 @@ from typing import Any
 import numpy as np
 
 from agents import _tabular as tab
-from agents._checks import check_action_space, check_env_spaces, check_problems, check_seed, check_vector
+from agents._checks import (
+    check_action_space,
+    check_env_spaces,
+    check_problems,
+    check_seed,
+    check_vector,
+    first_failure,
+)
 from agents._tabular import jit
 from agents.history import History, after_problem
 
@@ -52,7 +59,7 @@ class QLearningConfig:
     (for example from MO-Gymnasium's ``LinearReward`` wrapper, as the benchmark harness does)."""
 
     def __post_init__(self) -> None:
-        tab.check_rules(
+        first_failure(
             self,
             [
                 ("alpha", 0.0 < self.alpha <= 1.0),
