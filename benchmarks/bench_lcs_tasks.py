@@ -5,6 +5,7 @@
     python benchmarks/bench_lcs_tasks.py mountaincar-moxcs --seeds 10 --workers 2
     python benchmarks/bench_lcs_tasks.py dst-moxcs --seeds 10 --workers 2
     python benchmarks/bench_lcs_tasks.py mountaincar-xcs --seeds 10 --workers 2 --tests 5
+    python benchmarks/bench_lcs_tasks.py mountaincar-q --seeds 10 --workers 2 --tests 5 --problems 3000
     python benchmarks/bench_lcs_tasks.py coinrun-xcs --set p_explore=1.0 --set theta_ga=25   # a variant
 
 Tasks (issue 5, acceptance):
@@ -29,6 +30,8 @@ Tasks (issue 5, acceptance):
   scalarised to steps (``LinearReward`` (1, 0)) with the discretising and binary wrappers, 200
   problems; then ``--tests`` greedy episodes (1000 steps at most, 1000 = no goal) from random starts.
   A seed's figure is its median steps-to-goal. Target: the median over seeds <= 160.
+- ``mountaincar-q``: the same protocol with tabular ``QLearning`` (``MC_Q_CONFIG``) instead of XCS, the
+  reference that tells what one-step TD on these bins reaches with a given number of problems.
 - ``dst-moxcs``: ``MOXCS`` with interval conditions on ``MODeepSeaTreasure-v0`` (the thesis' treasure
   values), in three "levels" (``dst_config``): ``linear`` and ``tchebycheff`` (that ``scalarisation``,
   21 weights, 3000 problems) and ``accrued`` (Tchebycheff on the episode's return, 61 weights,
@@ -54,7 +57,7 @@ import numpy as np
 from mo_gymnasium.wrappers import LinearReward
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
-from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
+from agents import MOXCS, XCS, MOXCSConfig, QLearning, QLearningConfig, XCSConfig
 from mo_lcs_envs.wrappers import BinaryObservation, DiscretizeObservation
 
 COINRUN_LEVELS = ("Env1", "Env5")
@@ -215,19 +218,18 @@ def mountaincar_moxcs_seed(
 MC_XCS_TARGET_STEPS = 160
 
 
-def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
-    """One seed: learn, then ``tests`` greedy episodes; the seed solves when its median is <= 160."""
+def mountain_car_steps_env() -> gym.Env:
+    """The Mountain Car of ``mountaincar-xcs``: scalarised to steps, 12 x 20 bins as 10-bit codes."""
+    return LinearReward(mountain_car_env(), weight=np.array([1.0, 0.0]))
 
-    def make() -> gym.Env:
-        return LinearReward(mountain_car_env(), weight=np.array([1.0, 0.0]))
 
-    env = make()
-    agent = XCS(
-        env.observation_space, env.action_space, _config(XCSConfig.thesis_mountain_car(), overrides), seed
-    )
+def mountaincar_steps_seed(level: str, seed: int, agent: Any, problems: int, tests: int) -> dict:
+    """One seed: ``agent`` learns for ``problems``, then ``tests`` greedy episodes from random starts;
+    the seed solves when its median steps-to-goal is <= 160."""
+    env = mountain_car_steps_env()
     t0 = time.perf_counter()
     agent.learn(env, problems)
-    test_env, steps = make(), []
+    test_env, steps = mountain_car_steps_env(), []
     for k in range(tests):
         obs, _ = test_env.reset(seed=10_000 + 100 * seed + k)
         n, term = 0, False
@@ -247,6 +249,28 @@ def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], probl
         "steps": steps,
         "seconds": round(time.perf_counter() - t0, 1),
     }
+
+
+def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """``mountaincar-xcs``: :class:`agents.XCS` with the §6.4 preset."""
+    env = mountain_car_steps_env()
+    config = _config(XCSConfig.thesis_mountain_car(), overrides)
+    return mountaincar_steps_seed(
+        level, seed, XCS(env.observation_space, env.action_space, config, seed), problems, tests
+    )
+
+
+MC_Q_CONFIG = QLearningConfig(alpha=0.1, gamma=0.99, epsilon=0.0, q_init=0.0)
+"""The reference for ``mountaincar-xcs``: tabular Q-learning on the same bins, greedy from an optimistic
+0 (the true values are below -50), so that exploration comes from the initialisation alone."""
+
+
+def mountaincar_q_seed(level: str, seed: int, overrides: dict[str, Any], problems: int, tests: int) -> dict:
+    """``mountaincar-q``: :class:`agents.QLearning` (``MC_Q_CONFIG``), one table entry per bin pair."""
+    env = mountain_car_steps_env()
+    config = _config(MC_Q_CONFIG, overrides)
+    agent = QLearning(env.observation_space, env.action_space, config=config, seed=seed)
+    return mountaincar_steps_seed(level, seed, agent, problems, tests)
 
 
 # ---------------------------------------------------------------------------- Deep Sea Treasure MOXCS
@@ -314,6 +338,7 @@ TASKS = {
     "coinrun-moxcs": (coinrun_moxcs_seed, COINRUN_LEVELS, COINRUN_MOXCS_PROBLEMS, COINRUN_MOXCS_TARGET),
     "mountaincar-moxcs": (mountaincar_moxcs_seed, ("MountainCar",), MC_PROBLEMS, MC_TARGET_SEEDS / 10),
     "mountaincar-xcs": (mountaincar_xcs_seed, ("MountainCar",), MC_PROBLEMS, MC_XCS_TARGET_STEPS),
+    "mountaincar-q": (mountaincar_q_seed, ("MountainCar",), MC_PROBLEMS, MC_XCS_TARGET_STEPS),
     "dst-moxcs": (dst_moxcs_seed, DST_LEVELS, DST_PROBLEMS, 1.0),
 }
 
@@ -360,7 +385,7 @@ def run_task(
         tests_total = sum(r["tests"] for r in level["seeds"])
         level["share"] = solved / tests_total if tests_total else 0.0
         level["met"] = level["share"] >= target
-        if task == "mountaincar-xcs":  # the target is on the median over seeds, in steps
+        if task in ("mountaincar-xcs", "mountaincar-q"):  # the target is on the median over seeds, in steps
             level["median_steps"] = float(np.median([r["median_steps"] for r in level["seeds"]]))
             level["met"] = level["median_steps"] <= target
     return out

@@ -88,7 +88,8 @@ def test_moxcs_reaches_every_dst_treasure():
 
 @pytest.mark.slow
 @not_met(
-    "median 235.0 with the preset (best variant 200.0): one-step TD on the 12 x 20 bins (docs/agents/xcs.md)"
+    "median 235.0 with the preset (best variant 200.0): one-step TD on the 12 x 20 bins needs 1000-3000"
+    " problems for 160 (docs/agents/xcs.md)"
 )
 def test_xcs_mountain_car_steps_to_goal():
     """Issue 5: XCS scalarised to steps, discretising and binary wrappers, 200 problems: the median over
@@ -97,6 +98,19 @@ def test_xcs_mountain_car_steps_to_goal():
     _report(out)
     level = out["MountainCar"]
     assert level["met"], level["median_steps"]
+
+
+def test_mountain_car_tasks_score_the_median_over_seeds_of_each_seeds_median():
+    """The Mountain Car steps bookkeeping (fast) that ``mountaincar-xcs`` and its tabular reference
+    ``mountaincar-q`` share: a seed's figure is the median of its test episodes (1000 = no goal), the
+    task's the median over seeds, met when <= 160."""
+    out = bench.run_task("mountaincar-q", seeds=3, problems=2, tests=3)["MountainCar"]
+    medians = [r["median_steps"] for r in out["seeds"]]
+    assert [len(r["steps"]) for r in out["seeds"]] == [3, 3, 3]
+    assert all(1 <= n <= bench.MC_MAX_STEPS for r in out["seeds"] for n in r["steps"])
+    assert medians == [float(np.median(r["steps"])) for r in out["seeds"]]
+    assert out["median_steps"] == float(np.median(medians))
+    assert out["met"] == (out["median_steps"] <= bench.MC_XCS_TARGET_STEPS)
 
 
 def test_coinrun_route_count_of_env5():
