@@ -223,10 +223,11 @@ def mountain_car_steps_env() -> gym.Env:
     return LinearReward(mountain_car_env(), weight=np.array([1.0, 0.0]))
 
 
-def mountaincar_steps_seed(level: str, seed: int, agent: Any, problems: int, tests: int) -> dict:
-    """One seed: ``agent`` learns for ``problems``, then ``tests`` greedy episodes from random starts;
-    the seed solves when its median steps-to-goal is <= 160."""
-    env = mountain_car_steps_env()
+def mountaincar_steps_seed(
+    level: str, seed: int, env: gym.Env, agent: Any, problems: int, tests: int
+) -> dict:
+    """One seed: ``agent`` learns in ``env`` (a :func:`mountain_car_steps_env`) for ``problems``, then
+    ``tests`` greedy episodes from random starts; the seed solves when its median steps-to-goal is <= 160."""
     t0 = time.perf_counter()
     agent.learn(env, problems)
     test_env, steps = mountain_car_steps_env(), []
@@ -255,9 +256,8 @@ def mountaincar_xcs_seed(level: str, seed: int, overrides: dict[str, Any], probl
     """``mountaincar-xcs``: :class:`agents.XCS` with the §6.4 preset."""
     env = mountain_car_steps_env()
     config = _config(XCSConfig.thesis_mountain_car(), overrides)
-    return mountaincar_steps_seed(
-        level, seed, XCS(env.observation_space, env.action_space, config, seed), problems, tests
-    )
+    agent = XCS(env.observation_space, env.action_space, config, seed)
+    return mountaincar_steps_seed(level, seed, env, agent, problems, tests)
 
 
 MC_Q_CONFIG = QLearningConfig(alpha=0.1, gamma=0.99, epsilon=0.0, q_init=0.0)
@@ -270,7 +270,7 @@ def mountaincar_q_seed(level: str, seed: int, overrides: dict[str, Any], problem
     env = mountain_car_steps_env()
     config = _config(MC_Q_CONFIG, overrides)
     agent = QLearning(env.observation_space, env.action_space, config=config, seed=seed)
-    return mountaincar_steps_seed(level, seed, agent, problems, tests)
+    return mountaincar_steps_seed(level, seed, env, agent, problems, tests)
 
 
 # ---------------------------------------------------------------------------- Deep Sea Treasure MOXCS
