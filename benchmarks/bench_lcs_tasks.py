@@ -385,7 +385,7 @@ def run_task(
         tests_total = sum(r["tests"] for r in level["seeds"])
         level["share"] = solved / tests_total if tests_total else 0.0
         level["met"] = level["share"] >= target
-        if task in ("mountaincar-xcs", "mountaincar-q"):  # the target is on the median over seeds, in steps
+        if "median_steps" in level["seeds"][0]:  # a steps task: the target is on the median over seeds
             level["median_steps"] = float(np.median([r["median_steps"] for r in level["seeds"]]))
             level["met"] = level["median_steps"] <= target
     return out
