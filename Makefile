@@ -14,8 +14,9 @@ $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,video,ray]"
-	# MOMAland's api_test checks the multi-agent envs; --no-deps because its dependencies replace
-	# pygame with pygame-ce and pull wandb, Box2D and more, none of which its api_test needs.
+	# MOMAland's api_test checks the multi-agent envs; --no-deps because MOMAland 0.2 asks for both
+	# pygame and (through pettingzoo[butterfly,sisl]) pygame-ce, two distributions writing one pygame/
+	# folder, and pulls wandb, Box2D and more, none of which its api_test needs.
 	$(BIN)/python -m pip install --quiet --no-deps "momaland>=0.2"
 	touch $(STAMP)
 

@@ -164,10 +164,13 @@ def test_energy_pumping_reaches_goal(name: str, factory: Callable[[], gym.Env[An
     assert all(not t for _, _, t, _ in trace[:-1])
 
 
-def test_mo_gymnasium_goal_reward_is_outside_its_reward_space() -> None:
+def test_mo_gymnasium_goal_step_sets_the_time_reward_to_zero() -> None:
     """Documents the claim in our docstring: mo-mountaincar-v0 sets the time reward to 0 on the goal step,
-    outside its own reward_space (time component bounded by [-1, -1])."""
+    outside its own reward_space before mo-gymnasium 1.3.3 (time component bounded by [-1, -1]) and
+    inside it from 1.3.3 on, which widened the bound."""
     mo_gym = pytest.importorskip("mo_gymnasium")
+    from importlib import metadata
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         env = mo_gym.make("mo-mountaincar-v0")
@@ -177,8 +180,8 @@ def test_mo_gymnasium_goal_reward_is_outside_its_reward_space() -> None:
     assert terminated
     assert all(reward_space.contains(r) for _, r, _, _ in trace[:-1])
     assert last_reward[0] == 0.0
-    assert reward_space.high[0] == -1.0
-    assert not reward_space.contains(last_reward)
+    version = tuple(int(part) for part in metadata.version("mo-gymnasium").split(".")[:3])
+    assert reward_space.contains(last_reward) == (version >= (1, 3, 3))
 
 
 @pytest.mark.parametrize(("action", "expected"), [(0, [-1, -1]), (1, [-1, 0]), (2, [-1, -1])])

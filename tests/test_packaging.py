@@ -33,9 +33,14 @@ def test_wheel_contents(wheel):
     assert not any(n.startswith(("tests/", "docs/", "benchmarks/")) for n in names)
     metadata = next(n for n in names if n.endswith("METADATA"))
     text = zipfile.ZipFile(wheel).read(metadata).decode()
-    for dependency in ("gymnasium", "mo-gymnasium", "pettingzoo", "numpy", "pygame"):
+    for dependency in ("gymnasium", "mo-gymnasium", "pettingzoo", "numpy", "pygame-ce"):
         assert f"Requires-Dist: {dependency}" in text
-    assert "classic-control" not in text  # pygame only, never gymnasium's extra (it pulls pygame-ce)
+    requires = [line for line in text.splitlines() if line.startswith("Requires-Dist:")]
+    # The `pygame` module comes from pygame-ce only; the other distribution writes the same folder.
+    assert not [line for line in requires if line.split()[1].startswith("pygame") and "pygame-ce" not in line]
+    # No core dependency is capped: the newest Farama releases must install beside us.
+    core = [line for line in requires if "extra ==" not in line]
+    assert core and not [line for line in core if "<" in line], core
 
 
 def test_installed_wheel_imports_and_makes_an_env(wheel, tmp_path):
@@ -60,9 +65,9 @@ def test_installed_wheel_imports_and_makes_an_env(wheel, tmp_path):
 
 def test_the_installed_environment_has_one_pygame():
     """pygame and pygame-ce both write `pygame/`; with the two installed its files come from two builds.
-    The install must pull pygame only (mo-gymnasium 1.3.3 moved to pygame-ce, hence its cap)."""
+    The project's own environment holds pygame-ce only, as the current Farama packages ship it."""
     from importlib import metadata
 
-    metadata.distribution("pygame")
+    metadata.distribution("pygame-ce")
     with pytest.raises(metadata.PackageNotFoundError):
-        metadata.distribution("pygame-ce")
+        metadata.distribution("pygame")

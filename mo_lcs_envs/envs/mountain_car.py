@@ -47,9 +47,10 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
     the reward is replaced by a vector.
 
     Unlike MO-Gymnasium's `mo-mountaincar-v0`, which copies the physics and sets the time reward to 0 on
-    the step that reaches the goal, outside its own `reward_space` (whose time component is bounded
-    by `[-1, -1]`), this env emits `-1` in the time component on every step, the terminal step included,
-    so every reward lies inside `reward_space`.
+    the step that reaches the goal (outside its own `reward_space` before mo-gymnasium 1.3.3, whose time
+    component was bounded by `[-1, -1]`), this env emits `-1` in the time component on every step, the
+    terminal step included, so every reward lies inside `reward_space` and the goal step costs time like
+    any other.
 
     Deviations from the thesis: the thesis states the goal as position >= 0.6; the reused Gymnasium
     dynamics put the flag at 0.5 (the thesis otherwise cites the same standard problem, Sutton 2008).
