@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed-stamp
 HEADLESS := SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy PYGAME_HIDE_SUPPORT_PROMPT=1
 OUT    ?= runs/demo
 
-.PHONY: demo test test-slow lint typecheck docs bench clean
+.PHONY: demo test test-slow test-plain test-oldest test-ecosystem lint typecheck docs bench clean
 
 $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,42 @@ test: $(STAMP)
 test-slow: $(STAMP)
 	$(HEADLESS) $(BIN)/python -m pytest -q -m slow
 
+# A plain install: the wheel alone (no extras, so no numba) plus pytest to run the smoke suite, which
+# compares each agent's learning curve with the compiled path of the project's venv. pytest runs from
+# tests/ so that the installed wheel, not the source tree, is imported.
+PLAIN := $(CURDIR)/.venv-plain
+test-plain: $(STAMP)
+	rm -rf $(PLAIN) build/plain-wheel
+	$(PYTHON) -m venv $(PLAIN)
+	$(PLAIN)/bin/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip wheel --quiet --no-deps -w build/plain-wheel .
+	$(PLAIN)/bin/python -m pip install --quiet build/plain-wheel/*.whl pytest
+	cd tests && $(HEADLESS) MO_LCS_PLAIN=1 MO_LCS_REFERENCE_PYTHON=$(CURDIR)/$(BIN)/python \
+		$(PLAIN)/bin/python -m pytest -q -p no:cacheprovider -c ../pyproject.toml test_plain_install.py
+
+# The oldest releases the project declares: every core dependency pinned to its lower bound
+# (.ci/oldest_constraints.py reads them from pyproject.toml), then the whole fast suite. The two
+# picture checks are left out: the committed pictures are drawn by the newest pygame-ce, and its text
+# rendering differs from release to release.
+OLDEST := $(CURDIR)/.venv-oldest
+test-oldest:
+	rm -rf $(OLDEST)
+	$(PYTHON) -m venv $(OLDEST)
+	$(OLDEST)/bin/python -m pip install --quiet --upgrade pip
+	mkdir -p build
+	$(PYTHON) .ci/oldest_constraints.py > build/oldest-constraints.txt
+	$(OLDEST)/bin/python -m pip install --quiet -c build/oldest-constraints.txt -e ".[test]"
+	$(OLDEST)/bin/python -m pip check
+	$(HEADLESS) $(OLDEST)/bin/python -m pytest -q -p no:cacheprovider \
+		--deselect tests/test_docs.py::test_generated_docs_are_up_to_date \
+		--deselect tests/test_marl_docs.py::test_pictures_are_what_the_page_code_draws
+
+# Installing into the venvs MORL users have: the newest Farama stack, and the same with torch's CPU
+# wheel and morl-baselines; nothing may be downgraded and no pygame added. The second venv then runs the
+# morl-baselines adapter tests.
+test-ecosystem: $(STAMP)
+	$(HEADLESS) $(BIN)/python -m pytest -q -p no:cacheprovider -m ecosystem tests/test_ecosystem.py
+
 $(VENV)/.dev-stamp: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[dev]"
 	touch $@
@@ -47,4 +83,4 @@ bench: $(STAMP)
 	$(HEADLESS) $(BIN)/python benchmarks/bench_gridworld.py
 
 clean:
-	rm -rf $(VENV) runs .pytest_cache .hypothesis build dist
+	rm -rf $(VENV) $(PLAIN) $(OLDEST) runs .pytest_cache .hypothesis build dist

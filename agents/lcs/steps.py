@@ -21,8 +21,8 @@ when it runs out): numba cannot grow the arrays.
 The operators themselves live as top-level functions in :mod:`agents.lcs._operators`, and that one file
 is run twice: imported normally it is :data:`PYTHON`; loaded a second time as
 ``agents.lcs._operators_numba`` with ``COMPILE = True`` it is :data:`COMPILED`, whose every operator numba
-compiles and caches on disk (a closure could not be cached: see that module). Without numba both names
-are the Python module.
+compiles and caches on disk (a closure could not be cached: see that module). Without numba
+:data:`COMPILED` is None.
 """
 
 from __future__ import annotations
@@ -159,5 +159,5 @@ def _load_compiled() -> ModuleType:
 PYTHON: Any = _operators
 """The operators run as Python over the numpy primitives."""
 
-COMPILED: Any = _load_compiled() if backend.NUMBA_AVAILABLE else PYTHON
-"""The operators compiled by numba (the same as :data:`PYTHON` without numba)."""
+COMPILED: Any = _load_compiled() if backend.NUMBA_AVAILABLE else None
+"""The operators compiled by numba (None without numba: nothing may then pick the compiled draws)."""
