@@ -331,3 +331,95 @@ def test_metrics_of_empty_or_mismatched_fronts():
         igd([], front)
     with pytest.raises(ValueError, match="known_front has 2 objectives and estimate 3"):
         igd(front, [[1.0, 2.0, 3.0]])
+
+
+# ------------------------------------------------------------------ agents scored on their own set
+class FrontOracle(Oracle):
+    """Holds every cell's exact front: ``predict_front`` reads it, ``track`` follows any point of it."""
+
+    def _cell(self, obs):
+        return (int(obs[0]), int(obs[1]))
+
+    def predict_front(self, obs):
+        return self.fronts[self._cell(obs)]
+
+    def track(self, obs, target):
+        cell, best, choice = self._cell(obs), np.inf, 0
+        for action, name in enumerate(self.base.action_names):
+            dr, dc = MOVE_OF_NAME[name]
+            nxt = (cell[0] + dr, cell[1] + dc)
+            if nxt in self.base.final_cells:
+                returns = np.array([[-1.0, self.base.final_cells[nxt]]])
+            elif nxt in self.fronts:
+                returns = np.array([-1.0, 0.0]) + self.gamma * self.fronts[nxt]
+            else:
+                continue
+            distance = float(np.min(np.linalg.norm(returns - target, axis=1)))
+            if distance < best:
+                best, choice = distance, action
+        return choice
+
+
+class PredictsOnly(FrontOracle):
+    track = None  # type: ignore[assignment]  (not callable: the agent offers predict_front alone)
+
+    def predict_front(self, obs):
+        return np.vstack([super().predict_front(obs), [[0.0, 0.0]]])  # one point no episode returns
+
+
+class TracksOnly(FrontOracle):
+    predict_front = None  # type: ignore[assignment]
+
+
+@pytest.mark.parametrize("gamma", [1.0, 0.9])
+def test_an_agent_with_predict_front_and_track_is_scored_on_the_returns_its_set_reaches(gamma):
+    env = gym.make("MODeepSeaTreasure-v0", treasures="original")
+    result = evaluate(FrontOracle(env, gamma), env, gamma=gamma)
+    assert result["set_source"] == "tracked"
+    assert result["set_recall"] == result["set_ccs_recall"] == result["set_precision"] == 1.0
+    assert result["set_recall_start"] == result["set_ccs_recall_start"] == 1.0
+    np.testing.assert_allclose(result["set_start"], env.unwrapped.pareto_front(gamma), rtol=0, atol=1e-9)
+    # the same agent through act(obs, w): only the convex points of the start front
+    front, ccs = env.unwrapped.pareto_front(gamma), env.unwrapped.convex_coverage_set(gamma)
+    assert len(ccs) < len(front)
+    assert result["front_recall_start"] == len(ccs) / len(front) and result["ccs_recall_start"] == 1.0
+
+
+def test_an_agent_with_predict_front_only_is_scored_on_its_predictions_and_one_with_track_only_on_the_true_front():
+    env = gym.make("MOMaze4-v0", obs_mode="position")
+    predicted = evaluate(PredictsOnly(env, 0.9), env, gamma=0.9)
+    assert predicted["set_source"] == "predicted" and predicted["set_recall"] == 1.0
+    sizes = [len(f) for f in env.unwrapped.pareto_fronts(0.9).values()]
+    assert predicted["set_precision"] == pytest.approx(np.mean([n / (n + 1) for n in sizes]))
+    tracked = evaluate(TracksOnly(env, 0.9), env, gamma=0.9)
+    assert tracked["set_source"] == "tracked true front" and tracked["set_recall"] == 1.0
+    assert "set_recall" not in evaluate(Oracle(env, 0.9), env, gamma=0.9)  # act alone: no set
+
+
+def test_a_predicted_front_of_the_wrong_width_is_a_value_error_naming_the_method():
+    class Wrong(Constant):
+        def predict_front(self, obs):
+            return np.zeros((2, 3))
+
+    with pytest.raises(
+        ValueError, match=r"Wrong.predict_front\(\) returned points of 3 objectives, the env has 2"
+    ):
+        evaluate(Wrong(), "MOMaze4-v0")
+
+
+def test_pareto_q_learning_holds_the_concave_front_that_act_cannot_show():
+    from agents import ParetoQLearning, ParetoQLearningConfig
+
+    env = gym.make("MODeepSeaTreasure-v0", treasures="original")
+    agent = ParetoQLearning(
+        env.observation_space, env.action_space, reward_dim=2, config=ParetoQLearningConfig(gamma=0.9), seed=1
+    )
+    agent.learn(env, 3000)
+    result = evaluate(agent, env, gamma=0.9)
+    front, ccs = env.unwrapped.pareto_front(0.9), env.unwrapped.convex_coverage_set(0.9)
+    assert (len(front), len(ccs)) == (9, 2)  # at gamma 0.9 (10 points at gamma 1)
+    # act(obs, w) reaches the 2 convex points of the 9; the tracked set all 9
+    assert result["front_recall_start"] == pytest.approx(2 / 9) and result["ccs_recall_start"] == 1.0
+    assert result["set_recall_start"] == result["set_ccs_recall_start"] == 1.0
+    np.testing.assert_allclose(result["set_start"], front, rtol=0, atol=1e-6)
+    assert result["set_recall"] > result["front_recall"]  # over every open cell too

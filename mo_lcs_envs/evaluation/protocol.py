@@ -4,18 +4,29 @@ Scores are computed on an evaluation copy of the env, never on the one the agent
 worlds every open cell is a start (thesis §3.3.2): THV (eqs 3.7-3.8), THV*, %OP per weight, and front
 recall and precision (eqs 8.2-8.3). Envs without per-cell fronts (CoinRun, Mountain Car) get the
 start-state metrics and task metrics instead.
+
+A linear weight reaches only the convex coverage set of a front, so an agent that holds a whole Pareto
+set (Pareto Q-learning, ParetoXCS) shows only part of it through ``act(obs, weights)``. An agent that
+offers ``predict_front(obs)`` or ``track(obs, target)`` is also scored on its own set of policies
+(:func:`agent_set`), against the full front and against the convex coverage set side by side.
 """
 
 from __future__ import annotations
 
 import copy
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 
-from mo_lcs_envs.core.pareto import SearchBudgetExceeded, as_points, discounted_steps, non_dominated
+from mo_lcs_envs.core.pareto import (
+    SearchBudgetExceeded,
+    as_points,
+    convex_coverage_set,
+    discounted_steps,
+    non_dominated,
+)
 from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
@@ -112,6 +123,21 @@ def _episode(
 ):
     """One greedy episode: (discounted return, undiscounted return, steps, last info); the actions taken
     are appended to ``actions`` when given."""
+    act = agent.act
+    return _run_episode(env, lambda obs: act(obs, weights), options, seed, gamma, actions)
+
+
+def _run_episode(
+    env: gym.Env,
+    choose: Callable[[Any], Any],
+    options: dict | None,
+    seed: int | None,
+    gamma: float,
+    actions: list | None = None,
+    observe: Callable[[list[float]], None] | None = None,
+):
+    """One episode with ``choose(obs) -> action``, ``observe(reward)`` told of each reward (as floats):
+    (discounted return, undiscounted return, steps, last info)."""
     obs, info = env.reset(seed=seed, options=options)
     reward_dim = env.unwrapped.reward_dim
     # Python floats: this loop runs 25 cells x 11 weights x the episode length per snapshot
@@ -120,9 +146,9 @@ def _episode(
     discount = 1.0
     limit = _max_steps(env)
     steps = 0
-    step, act = env.step, agent.act
+    step = env.step
     while steps < limit:
-        action = act(obs, weights)
+        action = choose(obs)
         if actions is not None:
             actions.append(action)
         obs, reward, terminated, truncated, info = step(action)
@@ -135,6 +161,8 @@ def _episode(
         for i, value in enumerate(values):
             discounted[i] += discount * value
             total[i] += value
+        if observe is not None:
+            observe(values)
         discount *= gamma
         steps += 1
         if terminated or truncated:
@@ -301,6 +329,121 @@ def _distinct(points: np.ndarray) -> np.ndarray:
     return np.array(kept).reshape(-1, points.shape[1] if points.ndim == 2 else 0)
 
 
+# ------------------------------------------------------------------ an agent's own set of policies
+# How ``agent_set`` reads the set of an agent, by the methods it offers.
+TRACKED = "tracked"  # track(obs, p) followed for each point p of predict_front(obs): the returns reached
+PREDICTED = "predicted"  # predict_front(obs) itself: the agent has no track
+TRACKED_TRUE_FRONT = "tracked true front"  # track(obs, p) for each point p of the true front
+
+
+def set_source(agent: Any) -> str | None:
+    """How :func:`agent_set` reads ``agent``'s set of policies (``"tracked"``, ``"predicted"`` or
+    ``"tracked true front"``), or ``None`` when it offers neither ``predict_front`` nor ``track``."""
+    tracks = callable(getattr(agent, "track", None))
+    if callable(getattr(agent, "predict_front", None)):
+        return TRACKED if tracks else PREDICTED
+    return TRACKED_TRUE_FRONT if tracks else None
+
+
+def agent_discount(agent: Any, gamma: float) -> float:
+    """The discount of the returns ``agent`` predicts and tracks: its ``config.gamma``, else its ``gamma``,
+    else the evaluation's ``gamma``. ``track``'s target moves on as ``(target - reward) / discount``."""
+    for source in (getattr(agent, "config", None), agent):
+        value = getattr(source, "gamma", None)
+        if isinstance(value, int | float) and not isinstance(value, bool) and 0.0 < value <= 1.0:
+            return float(value)
+    return float(gamma)
+
+
+def agent_set(
+    agent: Any,
+    env: str | gym.Env,
+    start: tuple[int, int] | None = None,
+    gamma: float = 1.0,
+    *,
+    seed: int | None = None,
+) -> np.ndarray:
+    """The returns of the policies ``agent`` holds, from ``start`` (or ``reset(seed=seed)``), as a
+    ``(k, reward_dim)`` array of discounted returns, on a copy of ``env``.
+
+    With ``predict_front(obs)`` and ``track(obs, target)``: each predicted point is followed by tracking
+    (``target`` moving on as ``(target - reward) / discount``, :func:`agent_discount`) and the return
+    the episode reached is kept, so a wrong prediction counts only if the policy behind it is right.
+    With ``predict_front`` alone: the predictions. With ``track`` alone: the true front's points are the
+    targets (the env's ``pareto_front(gamma, start)``). ``ValueError`` for an agent with neither."""
+    env = as_env(env)
+    source = set_source(agent)
+    if source is None:
+        raise ValueError(f"{type(agent).__name__} offers neither predict_front(obs) nor track(obs, target)")
+    options = None if start is None else {"start": tuple(start)}
+    front = None
+    if source == TRACKED_TRUE_FRONT:
+        base = env.unwrapped
+        front = base.pareto_front(gamma, start) if start is not None else base.pareto_front(gamma)
+    return _agent_set(agent, env, source, options, seed, gamma, front)
+
+
+def _agent_set(
+    agent: Any,
+    env: gym.Env,
+    source: str,
+    options: dict | None,
+    seed: int | None,
+    gamma: float,
+    front: np.ndarray | None,
+) -> np.ndarray:
+    """:func:`agent_set` on ``env`` itself (the evaluation copy); ``front`` is the true front there."""
+    reward_dim = env.unwrapped.reward_dim
+    if source == TRACKED_TRUE_FRONT:
+        assert front is not None
+        targets = as_points(front)
+    else:
+        obs, _ = env.reset(seed=seed, options=options)
+        targets = _distinct(
+            as_points(agent.predict_front(obs), name=f"{type(agent).__name__}.predict_front()")
+        )
+        if targets.shape[0] == 0:
+            return np.zeros((0, reward_dim))
+        if targets.shape[1] != reward_dim:
+            raise ValueError(
+                f"{type(agent).__name__}.predict_front() returned points of {targets.shape[1]} objectives, "
+                f"the env has {reward_dim}"
+            )
+    if source == PREDICTED:
+        return targets
+    discount = agent_discount(agent, gamma)
+    reached = [_tracked_return(agent, env, target, options, seed, gamma, discount) for target in targets]
+    return np.array(reached).reshape(-1, reward_dim)
+
+
+def _tracked_return(
+    agent: Any,
+    env: gym.Env,
+    point: np.ndarray,
+    options: dict | None,
+    seed: int | None,
+    gamma: float,
+    discount: float,
+) -> np.ndarray:
+    """The discounted return of one episode following ``agent.track(obs, target)`` from ``point``."""
+    track = agent.track
+    target = np.array(point, dtype=np.float64)
+
+    def choose(obs: Any) -> Any:
+        return track(obs, target)
+
+    def observe(values: list[float]) -> None:
+        nonlocal target
+        target = (target - np.asarray(values)) / discount
+
+    return _run_episode(env, choose, options, seed, gamma, observe=observe)[0]
+
+
+def _set_scores(own: np.ndarray, front: np.ndarray, ccs: np.ndarray) -> tuple[float, float, float]:
+    """(recall against the full front, recall against the convex coverage set, precision)."""
+    return front_recall(own, front), front_recall(own, ccs), front_precision(own, front)
+
+
 # ------------------------------------------------------------------ morl-baselines' definitions
 def cardinality(front: Iterable | np.ndarray) -> int:
     """The number of points of a front approximation (morl-baselines: ``len(front)``)."""
@@ -350,12 +493,18 @@ def evaluate(
 ) -> dict[str, Any]:
     """Every metric of the protocol for one snapshot of ``agent``.
 
-    Grid worlds: ``thv``, ``thv_star``, ``op``, ``op_per_weight``, ``front_recall``, ``front_precision``
-    (averaged over open cells), and from the start cell (:func:`start_cell`)
-    ``hv_start``, ``hv_start_star``, ``cardinality``, ``sparsity``, ``expected_utility``, ``igd`` and
+    Grid worlds: ``thv``, ``thv_star``, ``op``, ``op_per_weight``, ``front_recall``, ``ccs_recall``
+    (recall against the convex coverage set) and ``front_precision`` (averaged over open cells), and from
+    the start cell (:func:`start_cell`) ``front_recall_start``, ``ccs_recall_start``, ``hv_start``,
+    ``hv_start_star``, ``cardinality``, ``sparsity``, ``expected_utility``, ``igd`` and
     ``returns_start``. Other envs: the start-state metrics from ``reset(seed=0)`` plus task metrics
     (``steps_per_weight``, ``returns_per_weight`` undiscounted, and ``coins_per_weight`` when the env
     reports ``coins_collected``, ``zero_throttle_per_weight`` for Mountain Car).
+
+    An agent with ``predict_front`` or ``track`` is also scored on its own set (:func:`agent_set`):
+    ``set_source``, ``set_recall``, ``set_ccs_recall`` and ``set_precision`` (per open cell, averaged;
+    from the start for other envs), ``set_recall_start``, ``set_ccs_recall_start`` (grid worlds) and
+    ``set_start``, the set's returns from the start.
     """
     return _evaluate(agent, as_env(env), weights, gamma)
 
@@ -370,9 +519,11 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
     ref = base.hv_reference_point(gamma)
     fronts = base.pareto_fronts(gamma)
     returns = _cell_returns(agent, env, w, gamma)
+    source = set_source(agent)
     thv_value = thv_star_value = 0.0
     hits = np.zeros(len(w))
-    recalls, precisions = [], []
+    recalls, ccs_recalls, precisions, set_scores = [], [], [], []
+    ccs_of, sets = {}, {}
     for cell, front in fronts.items():
         learned = returns[cell]
         optimal = _optimal_points(front, w)
@@ -382,8 +533,13 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
             best = float(optimal[i][0] @ weight)
             got = float(learned[i] @ weight)
             hits[i] += attains(got, best)
+        ccs_of[cell] = convex_coverage_set(front)
         recalls.append(front_recall(learned, front))
+        ccs_recalls.append(front_recall(learned, ccs_of[cell]))
         precisions.append(front_precision(learned, front))
+        if source is not None:
+            sets[cell] = _agent_set(agent, env, source, {"start": cell}, None, gamma, front)
+            set_scores.append(_set_scores(sets[cell], front, ccs_of[cell]))
     n_cells = len(fronts)
     start = start_cell(env, fronts)
     assert start is not None  # an env with open cells always has one
@@ -391,15 +547,18 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
     start_front = fronts[start]
     estimate = non_dominated(start_returns)
     op_per_weight = hits / n_cells
-    return {
+    result = {
         "thv": thv_value,
         "thv_star": thv_star_value,
         "thv_ratio": thv_value / thv_star_value if thv_star_value > 0 else float("nan"),
         "op": float(op_per_weight.mean()),
         "op_per_weight": op_per_weight.tolist(),
         "front_recall": float(np.mean(recalls)),
+        "ccs_recall": float(np.mean(ccs_recalls)),
         "front_precision": float(np.mean(precisions)),
         "start": list(start),
+        "front_recall_start": front_recall(start_returns, start_front),
+        "ccs_recall_start": front_recall(start_returns, ccs_of[start]),
         "hv_start": hypervolume(start_returns, ref),
         "hv_start_star": hypervolume(start_front, ref),
         "cardinality": cardinality(estimate),
@@ -409,6 +568,19 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
         "returns_start": start_returns.tolist(),
         "weights": w.tolist(),
     }
+    if source is not None:
+        recall, ccs_recall, precision = np.mean(set_scores, axis=0).tolist()
+        start_scores = _set_scores(sets[start], start_front, ccs_of[start])
+        result.update(
+            set_source=source,
+            set_recall=recall,
+            set_ccs_recall=ccs_recall,
+            set_precision=precision,
+            set_recall_start=start_scores[0],
+            set_ccs_recall_start=start_scores[1],
+            set_start=sets[start].tolist(),
+        )
+    return result
 
 
 def _start_front(base: Any, gamma: float, result: dict[str, Any]) -> np.ndarray | None:
@@ -453,7 +625,16 @@ def _evaluate_from_start(agent: Agent, env: gym.Env, weights: np.ndarray, gamma:
         result["hv_start_star"] = hypervolume(front, ref)
         result["igd"] = igd(front, estimate)
         result["front_recall"] = front_recall(returns, front)
+        result["ccs_recall"] = front_recall(returns, convex_coverage_set(front))
         result["front_precision"] = front_precision(returns, front)
+    source = set_source(agent)
+    if source is not None and (front is not None or source != TRACKED_TRUE_FRONT):
+        own = _agent_set(agent, env, source, None, 0, gamma, front)
+        result["set_source"] = source
+        result["set_start"] = own.tolist()
+        if front is not None:
+            scores = _set_scores(own, front, convex_coverage_set(front))
+            result.update(zip(("set_recall", "set_ccs_recall", "set_precision"), scores, strict=True))
     if hasattr(base, "zero_throttle_action"):  # Mountain Car's second objective, as a count
         result["zero_throttle_per_weight"] = [
             sum(int(a) == base.zero_throttle_action for a in actions) for actions in taken
