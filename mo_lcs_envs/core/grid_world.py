@@ -205,7 +205,10 @@ class GridWorld(TimeLimited, gym.Env):
     def pareto_front(self, gamma: float = 1.0, start: Position | None = None) -> np.ndarray:
         """The non-dominated discounted ``[time, treasure]`` returns reachable from ``start``.
 
-        ``start`` defaults to the env's fixed start (a ``ValueError`` if it has none). Rows are sorted by
+        ``start`` defaults to the env's fixed start. An env that starts each episode in a random open
+        cell has no single front (each episode's return is one cell's): there ``pareto_front(gamma)``
+        is a ``ValueError`` saying to pass ``start=``, to call ``pareto_fronts(gamma)``, or to make the
+        env with ``start=(row, col)``, whose episodes and front then share that cell. Rows are sorted by
         the first objective. Exact for any ``gamma`` in (0, 1]: computed from the shortest path to each
         final cell (SPEC §1), keeping the paths that fit in the time limit (``max_episode_steps``); when
         none fits, the one return is the time-out's, ``hv_reference_point(gamma)``.
@@ -213,8 +216,13 @@ class GridWorld(TimeLimited, gym.Env):
         gamma = check_gamma(gamma)
         if start is None:
             if self._fixed_start is None:
+                name = self.spec.id if self.spec is not None else type(self).__name__
                 raise ValueError(
-                    "this env has no fixed start; pass start=(row, col), one of env.unwrapped.open_cells"
+                    f"{name} starts each episode in a random open cell, so it has no single Pareto front: "
+                    "pass start=(row, col) for one cell's front (env.unwrapped.open_cells lists them), "
+                    "call pareto_fronts(gamma) for every cell's, or make the env with start=(row, col) "
+                    f"(gym.make({name!r}, start=(row, col))) so that its episodes and pareto_front() "
+                    "share that cell"
                 )
             start = self._fixed_start
         cell = self.check_open_cell(start, "start")
