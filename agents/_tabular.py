@@ -24,8 +24,9 @@ from agents.lcs import backend
 
 ENV_VAR = backend.ENV_VAR
 # Chosen once at import, from the same switch as the classifier systems (numba installed and
-# ``MO_LCS_NO_NUMBA`` unset); unlike theirs, these kernels are not switched at run time.
-NUMBA_ENABLED = backend.numba_enabled()
+# ``MO_LCS_NO_NUMBA`` unset); unlike theirs, these kernels are not switched at run time, and being
+# small they compile in the process on first use (a few seconds) rather than in a helper.
+NUMBA_ENABLED = backend.numba_selected()
 
 
 def jit(function: Callable[..., Any]) -> Callable[..., Any]:

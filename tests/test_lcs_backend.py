@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -99,3 +101,114 @@ def test_numpy_fallback_warns_once_without_numba():
     env = {k: v for k, v in os.environ.items() if k != backend.ENV_VAR}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["numpy", "1"]
+
+
+class FakeHelper:
+    """Stands in for the compile helper process: ``poll()`` is None until ``finish(code)``."""
+
+    def __init__(self) -> None:
+        import tempfile
+
+        self.code = None
+        self.log = tempfile.TemporaryFile()
+        self.polls = 0
+
+    def finish(self, code: int, message: bytes = b"") -> None:
+        self.log.write(message)
+        self.code = code
+
+    def poll(self):
+        self.polls += 1
+        return self.code
+
+    def wait(self, timeout=None):
+        return self.code
+
+
+@pytest.fixture
+def background(monkeypatch):
+    """The numba path selected but not compiled yet: one helper still running."""
+    helper = FakeHelper()
+    monkeypatch.setattr(backend, "_state", {"numba": True, "forced": False, "ready": False})
+    monkeypatch.setattr(backend, "_helpers", {"fake": helper})
+    monkeypatch.setattr(backend, "prepare", lambda agent: None)
+    return helper
+
+
+def _moxcs(seed=5):
+    env = gym.make("MOMaze4-v0")
+    cfg = MOXCSConfig(n=400, n_weights=3, n_neighbours=2, theta_ga=5)
+    return env, MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
+
+
+def test_an_agent_moves_to_the_compiled_path_between_problems_with_the_same_curve(background):
+    """Until the helper is done the agent runs on numpy; it moves at the next problem, and the run is the
+    one it would have been on either path alone."""
+    paths = []
+
+    def flip_after_three(agent, problem, history):
+        paths.append(backend.numba_enabled())
+        if problem == 2:
+            background.finish(0)
+
+    env, agent = _moxcs()
+    switched = agent.learn(env, 8, callback=flip_after_three)
+    assert paths == [False] * 3 + [True] * 5
+    with backend.use_numba(True):
+        env, agent = _moxcs()
+        compiled = agent.learn(env, 8)
+    assert switched.steps == compiled.steps and switched.exploit_steps == compiled.exploit_steps
+
+
+def test_a_failed_compile_warns_once_and_keeps_the_numpy_path(background):
+    background.finish(1, b"Traceback ...\nnumba.core.errors.TypingError: boom\n")
+    with pytest.warns(RuntimeWarning, match="TypingError: boom"):
+        backend.refresh()
+    assert not backend.numba_enabled() and backend.name() == "numba"
+    assert backend._helpers == {"fake": "failed"}
+    backend.refresh()  # no second warning: the helper is settled
+
+
+def test_one_helper_per_kind_of_agent_and_none_for_a_warm_cache(monkeypatch, tmp_path):
+    started = []
+    monkeypatch.setattr(backend, "_state", {"numba": True, "forced": False, "ready": False})
+    monkeypatch.setattr(backend, "_helpers", {})
+    monkeypatch.setattr(backend, "marker_path", lambda key: tmp_path / f"{len(key)}-{key.count('Box')}.ok")
+    monkeypatch.setattr(backend, "_start_helper", lambda agent, key: started.append(key) or FakeHelper())
+    _moxcs(0), _moxcs(1)  # the same kind twice: one helper
+    assert len(started) == 1 and "MOXCS|MultiBinary" in started[0]
+    env = gym.make("MODeepSeaTreasure-v0")
+    backend.marker_path(f"agents.moxcs.MOXCS|MultiDiscrete|{env.observation_space.dtype}").touch()
+    MOXCS(env.observation_space, env.action_space, reward_dim=2, seed=0)  # cached already: no helper
+    assert len(started) == 1
+    assert not backend.numba_enabled()  # the first helper is still running
+
+
+def test_the_helper_builds_the_agent_it_is_asked_for_and_writes_its_marker(tmp_path):
+    """The real helper process: a fresh numba cache folder (seeded with this tree's cached kernels, so
+    that it loads rather than compiles most of them) has no marker, so building an XCS starts the helper,
+    which rebuilds the agent from the pickled request, runs it on a synthetic env and leaves the marker;
+    a process started afterwards is on the compiled path at once, with no helper."""
+    env = {k: v for k, v in os.environ.items() if k != backend.ENV_VAR}
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "numba")
+    folder_code = "from agents.lcs import backend; print(backend._cache_folder())"
+    fresh = Path(subprocess.run([sys.executable, "-c", folder_code], env=env, capture_output=True,
+                                text=True, check=True).stdout.strip())  # fmt: skip
+    fresh.mkdir(parents=True, exist_ok=True)
+    for cached in backend._cache_folder().glob("*.nb[ic]"):
+        shutil.copy(cached, fresh / cached.name)
+    code = (
+        "import gymnasium as gym, mo_lcs_envs\n"
+        "from agents import XCS\n"
+        "from agents.lcs import backend\n"
+        "from mo_gymnasium.wrappers import LinearReward\n"
+        "import numpy as np\n"
+        "env = LinearReward(gym.make('MOMaze4-v0'), weight=np.array([0.5, 0.5]))\n"
+        "agent = XCS(env.observation_space, env.action_space, seed=0)\n"
+        "print(len(backend._helpers), backend.numba_enabled(), backend.wait_compiled(900), backend.numba_enabled())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["1", "False", "True", "True"], out.stdout + out.stderr
+    assert len(list(fresh.glob("mo-lcs-compiled-*.ok"))) == 1
+    again = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert again.stdout.split() == ["1", "True", "True", "True"]  # the marker: compiled from the start

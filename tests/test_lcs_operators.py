@@ -269,10 +269,12 @@ def test_accrued_reward_steers_the_tchebycheff_choice(ops):
         for action, p in enumerate([(10.0, 0.0), (4.0, 4.0), (0.0, 10.0)]):
             add(core, "##", action=action, p=np.array(p), eps=np.zeros(2), fit=np.full(2, 0.5), exp=5)
         raw, x = core.encode(np.array([0, 1]))
+        core.stream.refill(core.rng)
+        draws = core.stream.view() if module is steps.COMPILED else core.stream  # as each path reads them
         empty = np.zeros(0, dtype=np.int64)
         for acc, disc in ((np.zeros(2), 1.0), (np.array([6.0, 0.0]), 1.0), (np.array([3.0, 0.0]), 0.5)):
             action, a_set, _, done = module.step(
-                core.pop.kernel_view(), core._rep(), core._prm, core.draws(), raw, core._x(x), 0, False, 0,
+                core.pop.kernel_view(), core._rep(), core._prm, draws, raw, core._x(x), 0, False, 0,
                 0.0, 0.9, True, 3, weights, neighbours, core.lo, core.hi, core.z_star, empty, empty,
                 np.zeros(2), empty, False, acc, disc,
             )  # fmt: skip

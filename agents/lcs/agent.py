@@ -17,6 +17,7 @@ from gymnasium import spaces
 from agents import _checks as checks
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
 from agents.history import History, after_problem
+from agents.lcs import backend
 from agents.lcs.conditions import representation_for
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.population import FIELDS
@@ -81,6 +82,14 @@ class LCSAgent:
         )
         # The core counts actions from 0; the env's are ``start + index`` (a ``Discrete(n, start)``).
         self.core.action_start = self.action_start = int(action_space.start)
+        backend.prepare(self)  # compiles the kernels in a helper process if numba's cache lacks them
+
+    def _rebuild_args(self) -> dict[str, Any]:
+        """What the background compile (``agents.lcs._warmup``) needs to build an agent like this one."""
+        kwargs: dict[str, Any] = {"config": self.config}
+        if self.kind != "xcs":
+            kwargs["reward_dim"] = self.reward_dim
+        return {"observation_space": self.observation_space, "action_space": self.action_space, "kwargs": kwargs}
 
     # hooks for the subclasses
     def _weights(self) -> tuple[np.ndarray, np.ndarray]:
@@ -297,14 +306,8 @@ class LCSAgent:
         return (
             f"{type(self).__name__}(observation_space={self.observation_space}, "
             f"action_space={self.action_space}, classifiers={self.core.pop.macro_size()}, "
-            f"micro={self.core.pop.micro_size()}, backend={_backend_name()})"
+            f"micro={self.core.pop.micro_size()}, backend={backend.name()})"
         )
-
-
-def _backend_name() -> str:
-    from agents.lcs import backend
-
-    return backend.name()
 
 
 class VectorLCSAgent(LCSAgent):

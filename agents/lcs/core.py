@@ -261,6 +261,7 @@ class ClassifierSystem:
         Everything between two env steps is one kernel call (``steps.step``); the last action set of an
         explore problem learns from the final reward in a second one (``learn_set``)."""
         cfg, pop = self.cfg, self.pop
+        backend.refresh()  # a problem runs on one path: the compiled one once its helper has finished
         ops, rep, prm = self.ops(), self._rep(), self._prm
         room = max(self.n_weights * self.n_actions + 1, 2 * self.n_weights + 2)
         gamma, p_explore, normalise = float(cfg.gamma), float(cfg.p_explore), self.normalise
