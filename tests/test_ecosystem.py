@@ -93,7 +93,7 @@ def test_installing_beside_morl_baselines(morl_venv):
     _assert_nothing_downgraded_or_removed(before, after)
     _run([str(python), "-m", "pip", "check"])
     assert PYGAMES & set(after) == PYGAMES & set(before), "the pygame distributions changed"
-    assert after["torch"] == Version("2.13.0")
+    assert after["torch"].base_version == "2.13.0"  # the CPU build ("2.13.0+cpu"), untouched
 
 
 def test_morl_baselines_adapters_in_their_venv(morl_venv, clone):
