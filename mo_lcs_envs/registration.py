@@ -9,6 +9,7 @@ every id by the test suite instead.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import gymnasium as gym
@@ -106,15 +107,22 @@ GENERALIZATION_PAIRS: tuple[tuple[str, str], ...] = (
 
 ENV_IDS: tuple[str, ...] = tuple(row.id for row in ENV_TABLE)
 
+#: The ids whose reward is a Python float (single-objective CoinRun); every other id's is a vector.
+SCALAR_REWARD_IDS: frozenset[str] = frozenset(row.id for row in ENV_TABLE if row.entry_point == _COINRUN)
+
 
 def register_envs() -> None:
-    """Register every row of ``ENV_TABLE`` with Gymnasium (idempotent)."""
+    """Register every row of ``ENV_TABLE`` with Gymnasium (idempotent), each with the vector entry point
+    of :mod:`mo_lcs_envs.vector` that ``gym.make_vec`` uses by default."""
+    from mo_lcs_envs.vector import make_vector_env
+
     for row in ENV_TABLE:
         if row.id in gym.registry:
             continue
         gym.register(
             id=row.id,
             entry_point=row.entry_point,
+            vector_entry_point=partial(make_vector_env, row.id),
             max_episode_steps=row.max_episode_steps,
             kwargs=dict(row.kwargs),
             disable_env_checker=True,

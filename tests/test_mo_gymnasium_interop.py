@@ -65,6 +65,57 @@ def test_mo_vector_envs(vector_env):
     envs.close()
 
 
+VECTOR_IDS = ["MOMaze4-v0", "MODeepSeaTreasure-v0", "MOMountainCarZeroThrottle-v0", "MOCoinRun-Env1-v0"]
+
+
+@pytest.mark.parametrize("vector_mode", ["sync", "async"])
+@pytest.mark.parametrize("env_id", VECTOR_IDS)
+def test_make_vec_batches_float32_reward_vectors_through_autoresets(env_id, vector_mode):
+    """``gym.make_vec(id, N)`` (the id's vector entry point, the default mode) in both of its modes:
+    rewards ``(N, reward_dim)`` ``float32``, copy i stepping exactly as a single env seeded ``seed + i``."""
+    n = 3
+    envs = gym.make_vec(env_id, num_envs=n, vector_mode=vector_mode, max_episode_steps=8)
+    singles = [gym.make(env_id, max_episode_steps=8) for _ in range(n)]
+    k = singles[0].unwrapped.reward_space.shape[0]
+    obs, _ = envs.reset(seed=10)
+    expected = [single.reset(seed=10 + i)[0] for i, single in enumerate(singles)]
+    np.testing.assert_array_equal(obs, np.stack(expected))
+    rng = np.random.default_rng(0)
+    ended = np.zeros(n, dtype=bool)
+    autoresets = 0
+    for _ in range(30):
+        actions = rng.integers(singles[0].action_space.n, size=n)
+        obs, rewards, terminated, truncated, _ = envs.step(actions)
+        assert rewards.dtype == np.float32 and rewards.shape == (n, k)
+        for i, single in enumerate(singles):
+            if ended[i]:  # Gymnasium's next-step autoreset: this step resets the copy, with a zero reward
+                autoresets += 1
+                np.testing.assert_array_equal(rewards[i], np.zeros(k, dtype=np.float32))
+                single.reset()
+                continue
+            o, r, te, tr, _ = single.step(int(actions[i]))
+            np.testing.assert_array_equal(rewards[i], r)
+            assert (terminated[i], truncated[i]) == (te, tr)
+        ended = terminated | truncated
+    assert autoresets > 0
+    envs.close()
+
+
+def test_gymnasium_own_vector_envs_hold_one_float_per_copy():
+    """``vectorization_mode="sync"`` picks Gymnasium's own SyncVectorEnv, whose rewards are one float per
+    copy, so a vector reward cannot be stored; the default mode (the vector entry point) holds it."""
+    envs = gym.make_vec("MOMaze4-v0", num_envs=2, vectorization_mode="sync")
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match="sequence"):
+        envs.step(np.array([0, 0]))
+    assert type(gym.make_vec("MOMaze4-v0", num_envs=2)).__name__ == "MOSyncVectorEnv"
+
+
+def test_make_vec_refuses_an_unknown_vector_mode():
+    with pytest.raises(ValueError, match="vector_mode"):
+        gym.make_vec("MOMaze4-v0", num_envs=2, vector_mode="threads")
+
+
 def test_gymnasium_vector_env_with_vector_rewards_is_not_our_contract():
     """Gymnasium's own SyncVectorEnv expects scalar rewards; MOSyncVectorEnv is the one to use."""
     env = gym.make("MOMaze4-v0")
