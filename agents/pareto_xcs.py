@@ -75,8 +75,10 @@ class ParetoXCSConfig:
     """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
     theta_sub: int = 20
     """`theta_sub`: experience a classifier needs before it may subsume others."""
-    p_hash: float = 0.33
-    """`P_#`: probability of a don't-care '#' per bit when covering."""
+    p_hash: float = 0.0
+    """`P_#`: probability of a don't-care '#' per bit when covering. 0 (specific covering): with `mu`
+    0.001 and `theta_GA` 500 nothing would specialise an over-general covering classifier, and Butz &
+    Wilson's 0.33 leaves the THV ratio on Maze4 near 0.8 (docs/agents/pareto_xcs.md)."""
     p_i: float = 0.0
     """`p_I`: the initial `cl.R` (every objective) of a covering classifier."""
     epsilon_i: float = 0.0

@@ -1,4 +1,4 @@
-"""ParetoXCS's learning check of issue 6 (slow): A2 with the core distance on Maze4, 10 seeds.
+"""ParetoXCS's learning check (slow): the defaults (A2 with the core distance) on Maze4, 10 seeds.
 
 On ``MOMaze4-v0`` (final rewards (30, 100)), gamma 0.9: THV >= 0.99 THV*, %OP = 100 % for the weight
 (0.1, 0.9) and >= 98 % averaged over the 11 weights, reached within 450 problems and held at every
@@ -23,7 +23,7 @@ def _curve(seed: int) -> list[tuple[int, float, float, float]]:
     from mo_lcs_envs.evaluation import evaluate
 
     env = gym.make("MOMaze4-v0")
-    config = ParetoXCSConfig.thesis_maze(distance="core", selection="A2")
+    config = ParetoXCSConfig()  # the defaults: thesis_maze() with the core distance and A2
     agent = ParetoXCS(env.observation_space, env.action_space, reward_dim=2, config=config, seed=seed)
     out = []
     for done in range(EVAL_EVERY, PROBLEMS + 1, EVAL_EVERY):

@@ -104,7 +104,7 @@ def test_xcs_learns_the_optimal_scalar_policy(env_id):
     for seed in range(10):
         env, ev = scalar_env(env_id), gym.make(env_id)
         agent = XCS(
-            env.observation_space, env.action_space, config=XCSConfig(explore_exploit=False), seed=seed
+            env.observation_space, env.action_space, config=XCSConfig(), seed=seed
         )
         solved = None
         for done in range(100, 2001, 100):
