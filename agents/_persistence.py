@@ -18,6 +18,8 @@ import numpy as np
 from gymnasium import spaces
 
 FORMAT = "mo-lcs-agents"  # the tag every agent's file carries
+_KINDS = ((stat.S_ISCHR, "character device"), (stat.S_ISBLK, "block device"), (stat.S_ISFIFO, "FIFO"),
+          (stat.S_ISSOCK, "socket"), (lambda mode: True, "special file"))  # fmt: skip
 
 
 def space_spec(space: Any) -> dict[str, Any]:
@@ -63,12 +65,19 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
     """Write ``meta`` (as JSON) and ``arrays`` to one ``.npz`` atomically (temp file, then ``os.replace``).
 
     Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``. Saving over a symlink
-    writes the file it points to, and an existing file keeps its permissions. Missing parent folders are
+    writes the file it points to (beside it), an existing file keeps its permissions, and anything but a
+    regular file (a device, FIFO or socket) is a ``ValueError`` naming it. Missing parent folders are
     created (``agent.save("run/moxcs.npz")``, as in AGENTS-SPEC §1).
     """
     target = Path(os.path.realpath(path))
     if target.is_dir():
         raise IsADirectoryError(f"cannot save an agent to {path}: it is a directory")
+    # Only a regular file is ever replaced: the rename below would turn a device (/dev/null), a FIFO or
+    # a socket into a regular file.
+    if target.exists() and not target.is_file():
+        kind = next(name for test, name in _KINDS if test(target.stat().st_mode))
+        shown = f"{path} (a link to {target})" if target != Path(path).absolute() else str(path)
+        raise ValueError(f"cannot save an agent to {shown}: it is a {kind}, not a regular file")
     # The rename below would replace a read-only file that a plain write refuses (root included, whom
     # os.access lets through): refuse it as a write would.
     if target.exists() and (not os.access(target, os.W_OK) or not target.stat().st_mode & 0o222):
