@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from mo_lcs_envs.benchmark import Experiment, ExperimentMismatch, UnknownAgent, make_agent, run
+from mo_lcs_envs.benchmark import Experiment, ExperimentMismatch, UnknownAgent, format_table, make_agent, run
 from mo_lcs_envs.benchmark.cli import main
 from mo_lcs_envs.evaluation import evaluate
 
@@ -195,7 +195,10 @@ BENCH_MAZE = ["bench", "--env", "MOMaze4-v0", "--out", "X"]
     [
         (["bench", "--agent", "nobody", "--env", "MOMaze4-v0", "--out", "X"], "unknown agent"),
         (["bench", "--agent", "random", "--env", "NoSuchEnv-v0", "--out", "X"], "unknown env"),
-        (["bench", "--agent", "random", "--env", "MOMaze4-v0", "--problems", "0", "--out", "X"], "positive"),
+        (
+            ["bench", "--agent", "random", "--env", "MOMaze4-v0", "--problems", "-2", "--out", "X"],
+            "integer >= 0",
+        ),
         (
             ["bench", "--agent", "random", "--env", "MOMaze4-v0", "--weights", "0.5,0.6", "--out", "X"],
             "sum to 1",
@@ -298,10 +301,15 @@ class _no_exit:
         return False
 
 
-def test_problems_zero_exits_2():
+@pytest.mark.parametrize(
+    "budget", [["--problems", "-1"], ["--steps", "0"], ["--problems", "10", "--steps", "100"]]
+)
+def test_a_negative_or_double_budget_exits_2(budget, capsys):
     with pytest.raises(SystemExit) as info:
-        main(["bench", "--agent", "random", "--env", "MOMaze4-v0", "--problems", "0", "--out", "x"])
+        main(["bench", "--agent", "random", "--env", "MOMaze4-v0", *budget, "--out", "x"])
     assert info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and ("expected" in err or "not allowed with" in err)
 
 
 def test_list_experiments_render(tmp_path, capsys):
@@ -769,3 +777,266 @@ def test_a_closed_stdout_pipe_ends_the_cli_quietly():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 141, result.stderr
     assert "Traceback" not in result.stderr and "BrokenPipe" not in result.stderr
+
+
+# ------------------------------------------------------------------ budgets: problems, steps, none
+def test_a_problem_budget_keeps_the_fingerprint_it_had_before_step_budgets():
+    import hashlib
+
+    experiment = Experiment(**SMALL, agent="random", seeds=(0, 1))
+    old_fields = ("env_id", "eval_env_id", "env_kwargs", "wrappers", "agent", "agent_config", "problems")
+    old_fields += ("eval_every", "gamma", "weights")
+    data = {k: v for k, v in experiment.to_dict().items() if k in old_fields}
+    digest = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
+    assert experiment.fingerprint() == digest
+    assert Experiment(env_id="MOMaze4-v0", agent="random").problems == 1000
+    steps = Experiment(env_id="MOMaze4-v0", agent="random", steps=1000)
+    assert steps.problems is None and steps.fingerprint() not in (digest, experiment.fingerprint())
+    assert steps.eval_every == 100 and steps.checkpoints == list(range(0, 1001, 100))
+    assert Experiment.from_dict(steps.to_dict()) == steps
+
+
+def test_a_budget_is_problems_or_steps_not_both():
+    with pytest.raises(ValueError, match="problems or of steps, not both"):
+        Experiment(env_id="MOMaze4-v0", agent="random", problems=10, steps=10)
+    with pytest.raises(ValueError, match="steps must be a positive integer"):
+        Experiment(env_id="MOMaze4-v0", agent="random", steps=0)
+    with pytest.raises(ValueError, match="problems must be an integer >= 0"):
+        Experiment(env_id="MOMaze4-v0", agent="random", problems=-3)
+
+
+@pytest.mark.parametrize("agent", ["harness_agents:StepLearner", "harness_agents:EpisodeLearner"])
+def test_a_step_budget_gives_curves_against_steps_and_problems(tmp_path, agent):
+    experiment = Experiment(env_id="MOMaze4-v0", agent=agent, steps=300, eval_every=100)
+    summary = run(experiment, tmp_path / "out", progress=False, log=lambda _: None, plots=False)
+    rows = json.loads((tmp_path / "out" / "seeds" / "seed_0.json").read_text())["curve"]
+    assert [r["step"] for r in rows] == [0, 100, 200, 300] and "problem" not in rows[0]
+    counted = [r["env_steps"] for r in rows]
+    if agent.endswith("StepLearner"):  # learn(env, n_steps=...): exactly the budget
+        assert counted == [0, 100, 200, 300]
+    else:  # one problem at a time until the steps are reached: past each checkpoint by under an episode
+        assert all(0 <= got - want < 50 for got, want in zip(counted, [0, 100, 200, 300], strict=True))
+    assert rows[-1]["episodes"] > rows[1]["episodes"] > 0  # the problems that makes
+    final = summary["final"]
+    assert final["step"] == 300 and final["episodes"]["mean"] == rows[-1]["episodes"]
+    table = format_table(summary)
+    assert table.splitlines()[0].startswith(
+        f"after 300 env steps ({rows[-1]['episodes']:,} problems on average)"
+    )
+
+
+def test_a_learner_that_takes_no_step_cannot_meet_a_step_budget(tmp_path, capsys):
+    args = ["bench", "--agent", "harness_agents:Idle", "--env", "MOMaze4-v0", "--steps", "100"]
+    assert main([*args, "--seeds", "1", "--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    assert "learn(env, 1) took no env step" in capsys.readouterr().err
+
+
+def test_the_learning_curves_are_drawn_against_problems_and_env_steps(tmp_path):
+    pytest.importorskip("matplotlib")
+    experiment = Experiment(env_id="MOMaze4-v0", agent="harness_agents:EpisodeLearner", steps=200)
+    run(experiment, tmp_path / "out", progress=False, log=lambda _: None)
+    from PIL import Image
+
+    with Image.open(tmp_path / "out" / "learning_curves.png") as image:
+        width, height = image.size
+    assert height > width / 2  # two rows of panels: against problems, then against env steps
+
+
+def test_problems_zero_scores_the_agent_as_built_and_says_pre_trained(tmp_path, capsys):
+    (tmp_path / "weights.json").write_text(json.dumps({"action": 1}))
+    config = json.dumps({"path": str(tmp_path / "weights.json")})
+    args = ["bench", "--agent", "harness_agents:Pretrained", "--env", "MOMaze4-v0", "--problems", "0"]
+    assert (
+        main([*args, "--config", config, "--seeds", "1", "--out", str(tmp_path / "out"), "--no-progress"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "pre-trained (scored without learning), 1 seed(s)" in out and "after 0 problems" not in out
+    result = json.loads((tmp_path / "out" / "seeds" / "seed_0.json").read_text())
+    assert [r["problem"] for r in result["curve"]] == [0] and result["learned"] is False
+    from third_party_agent import AlwaysEast  # acts 1 (east) everywhere, as the file told Pretrained
+
+    expected = evaluate(AlwaysEast(), "MOMaze4-v0")
+    assert result["curve"][0]["thv"] == expected["thv"] and result["curve"][0]["op"] == expected["op"]
+
+
+# ------------------------------------------------------------------ score, render: the harness' checks
+def saved_pql(path: Path, problems: int, env_id: str, **env_kwargs):
+    """A ParetoQLearning that learned ``problems`` problems of ``env_id``, saved to ``path``."""
+    import gymnasium as gym
+
+    from agents import ParetoQLearning
+
+    env = gym.make(env_id, **env_kwargs)
+    agent = ParetoQLearning(env.observation_space, env.action_space, reward_dim=2, seed=0)
+    agent.learn(env, problems)
+    agent.save(path)
+    return agent
+
+
+def test_score_loads_a_saved_agent_and_reports_it_as_pre_trained(tmp_path, capsys):
+    import gymnasium as gym
+
+    agent = saved_pql(tmp_path / "pql.npz", 30, "MOMaze4-v0", obs_mode="position")
+    args = ["score", "--agent", "pql", "--env", "MOMaze4-v0", "--agent-file", str(tmp_path / "pql.npz")]
+    out_file = tmp_path / "scores.json"
+    assert (
+        main([*args, "--env-kwargs", '{"obs_mode": "position"}', "--gamma", "0.9", "--out", str(out_file)])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert (
+        out.startswith("pre-trained (scored without learning), 1 seed(s)")
+        and "problems" not in out.split("\n")[0]
+    )
+    scores = json.loads(out_file.read_text())
+    expected = evaluate(agent, gym.make("MOMaze4-v0", obs_mode="position"), gamma=0.9)
+    assert scores["thv"] == expected["thv"] and scores["set_recall"] == expected["set_recall"]
+    # the file's own settings: a --config beside a file that holds them is refused
+    assert main([*args, "--env-kwargs", '{"obs_mode": "position"}', "--config", '{"gamma": 0.5}']) == 2
+    assert "--config is not used with --agent-file" in capsys.readouterr().err
+
+
+def test_score_builds_an_agent_that_loads_its_own_weights(tmp_path, capsys):
+    (tmp_path / "weights.json").write_text(json.dumps({"action": 2}))
+    config = json.dumps({"path": str(tmp_path / "weights.json")})
+    assert (
+        main(["score", "--agent", "harness_agents:Pretrained", "--env", "MOMaze4-v0", "--config", config])
+        == 0
+    )
+    assert "pre-trained" in capsys.readouterr().out
+
+
+def test_render_takes_env_kwargs_and_the_agent_file_of_that_env(tmp_path, capsys):
+    saved_pql(tmp_path / "pql.npz", 20, "MODeepSeaTreasure-v0", treasures="convex")
+    args = ["render", "--env", "MOMaze4-v0", "--agent", "pql", "--agent-file", str(tmp_path / "pql.npz")]
+    out = str(tmp_path / "r.gif")
+    assert main([*args, "--env-kwargs", '{"obs_mode": "position"}', "--out", out]) == 0
+    assert "wrote" in capsys.readouterr().out
+    assert main([*args, "--env-kwargs", '{"obs_mode": "sideways"}', "--out", out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "obs_mode must be one of" in err and len(err.splitlines()) == 1
+    assert main([*args, "--env-kwargs", '{"colour": 1}', "--out", out]) == 2
+    assert "cannot make MOMaze4-v0 with --env-kwargs {'colour': 1}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "agent, message",
+    [
+        ("broken_agents:NoAct", "NoAct has no callable act(obs, weights)"),
+        ("harness_agents:EpisodeLearner", "--agent harness_agents:EpisodeLearner learns: pass --agent-file"),
+    ],
+)
+def test_render_and_bench_ask_the_same_acts_and_learns_questions(
+    tmp_path, capsys, broken_agents, agent, message
+):
+    from mo_lcs_envs.benchmark.agents_registry import learns
+
+    render = ["render", "--env", "MOMaze4-v0", "--agent", agent, "--out", str(tmp_path / "r.gif")]
+    assert main(render) == 2
+    assert message in capsys.readouterr().err
+    if "NoAct" in agent:  # bench refuses it with the same words
+        assert main(["bench", "--env", "MOMaze4-v0", "--agent", agent, "--out", str(tmp_path / "o")]) == 2
+        assert message in capsys.readouterr().err
+    else:  # bench trains what render refuses to show untrained: learns() is the one test of both
+        import harness_agents
+
+        assert learns(harness_agents.EpisodeLearner) and not learns(harness_agents.EnvTaker)
+
+
+def test_a_constructor_may_ask_for_the_env(tmp_path):
+    import gymnasium as gym
+
+    env = gym.make("MOMaze4-v0")
+    agent = make_agent("harness_agents:EnvTaker", env, 0)
+    assert agent.env is env
+    summary = run(
+        Experiment(**SMALL, agent="harness_agents:EnvTaker"), tmp_path / "o", progress=False, plots=False
+    )
+    assert summary["final"]["op"]["mean"] >= 0
+
+
+# ------------------------------------------------------------------ one thread per worker
+def test_thread_variables_leave_what_the_user_set():
+    from mo_lcs_envs.benchmark.threads import THREAD_VARIABLES, thread_variables, worker_environment
+
+    assert thread_variables(1, environ={}) == {name: "1" for name in THREAD_VARIABLES}
+    assert "OMP_NUM_THREADS" not in thread_variables(1, environ={"OMP_NUM_THREADS": "4"})
+    assert thread_variables(None, environ={}) == {}
+    with pytest.raises(ValueError, match="threads must be a positive integer or None"):
+        thread_variables(0)
+    before = dict(os.environ)
+    with worker_environment(2) as added:
+        assert all(os.environ[name] == "2" for name in added)
+    assert dict(os.environ) == before
+
+
+@pytest.mark.parametrize(
+    "threads, user, expected", [(1, {}, "1"), (None, {}, None), (1, {"OMP_NUM_THREADS": "3"}, "3")]
+)
+def test_worker_processes_run_with_one_thread_per_library_unless_told_otherwise(
+    tmp_path, monkeypatch, threads, user, expected
+):
+    from mo_lcs_envs.benchmark.threads import THREAD_VARIABLES
+
+    for name in THREAD_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    for name, value in user.items():
+        monkeypatch.setenv(name, value)
+    record = tmp_path / "record"
+    record.mkdir()
+    experiment = Experiment(
+        **SMALL, agent="harness_agents:Recorder", seeds=(0, 1), agent_config={"record": str(record)}
+    )
+    run(
+        experiment,
+        tmp_path / "o",
+        workers=2,
+        threads=threads,
+        progress=False,
+        plots=False,
+        log=lambda _: None,
+    )
+    seen = [json.loads((record / f"seed_{k}.json").read_text()) for k in (0, 1)]
+    assert all(s["pid"] != os.getpid() for s in seen)  # learned in worker processes
+    assert all(s["OMP_NUM_THREADS"] == expected for s in seen)
+    others = set(THREAD_VARIABLES) - set(user)
+    assert all(s[name] == (None if threads is None else "1") for s in seen for name in others)
+    assert all(name not in os.environ for name in others)  # the parent's environment is as it was
+
+
+def test_torch_is_pinned_in_the_process_that_learns_and_restored(monkeypatch):
+    from mo_lcs_envs.benchmark.threads import pin_torch
+
+    class FakeTorch:  # what pin_torch calls of torch, which this venv need not have
+        threads = 8
+
+        def get_num_threads(self):
+            return self.threads
+
+        def set_num_threads(self, n):
+            self.threads = n
+
+    fake = FakeTorch()
+    monkeypatch.setitem(sys.modules, "torch", fake)
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
+    restore = pin_torch(1)
+    assert fake.threads == 1
+    restore()
+    assert fake.threads == 8
+    pin_torch(None)()
+    assert fake.threads == 8
+    monkeypatch.setenv("OMP_NUM_THREADS", "4")  # the user's setting wins
+    pin_torch(1)
+    assert fake.threads == 8
+
+
+def test_the_harness_closes_an_agent_after_its_last_snapshot(tmp_path):
+    record = tmp_path / "closed.txt"
+    experiment = Experiment(
+        **SMALL, agent="harness_agents:Closing", seeds=(0, 1), agent_config={"record": str(record)}
+    )
+    run(experiment, tmp_path / "o", workers=1, progress=False, plots=False, log=lambda _: None)
+    # the probe built before anything is written, then one per seed
+    assert record.read_text().splitlines() == ["closed"] * 3

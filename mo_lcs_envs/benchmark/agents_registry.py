@@ -2,7 +2,13 @@
 
 A factory builds an agent for a made env: ``factory(env, seed, config) -> agent``. The baseline agents of
 the ``agents`` package are listed by name here and looked up lazily (the envs never import ``agents``
-at import time), so an installation without them still runs third-party and ``random`` agents.
+at import time), so an installation without them still runs third-party and ``random`` agents. So are
+the morl-baselines algorithms (``morl-baselines:envelope`` ..., :mod:`mo_lcs_envs.benchmark.adapters`),
+available when morl-baselines is installed; a morl-baselines class named as ``module:Class`` is built
+and wrapped the same way.
+
+The harness and ``mo-lcs render`` ask the same two questions of a built agent: it must act
+(:func:`check_acts`), and it learns if it has a callable ``learn`` (:func:`learns`).
 """
 
 from __future__ import annotations
@@ -15,6 +21,8 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
+from mo_lcs_envs.benchmark import adapters
 
 AgentFactory = Callable[[gym.Env, int, Mapping[str, Any]], Any]
 
@@ -34,6 +42,8 @@ class AgentEntry:
     scalar: bool = False
     # ... and may need the harness to scalarise the env's vector reward (agent_config["scalarize_weights"])
     needs_scalar_reward: bool = False
+    # what must be installed besides (the morl-baselines algorithms: "morl-baselines")
+    requires: str | None = None
 
 
 class RandomAgent:
@@ -80,11 +90,13 @@ def register_agent(
     target: str | None = None,
     scalar: bool = False,
     needs_scalar_reward: bool = False,
+    requires: str | None = None,
 ) -> None:
-    """Register an agent under ``name`` (a factory, or a ``module:Class`` target of the baselines)."""
+    """Register an agent under ``name`` (a factory, or a ``module:Class`` target of the baselines);
+    ``requires`` names the distribution it needs besides, for the error when it is missing."""
     if (factory is None) == (target is None):
         raise ValueError("register_agent needs exactly one of factory= and target=")
-    _REGISTRY[name] = AgentEntry(name, description, factory, target, scalar, needs_scalar_reward)
+    _REGISTRY[name] = AgentEntry(name, description, factory, target, scalar, needs_scalar_reward, requires)
 
 
 register_agent("random", _random_factory, description="uniformly random actions (the floor to beat)")
@@ -104,6 +116,14 @@ register_agent(
     description="tabular Q-learning on a linear scalarisation (thesis ch 6)",
     scalar=True,
 )
+
+for _algorithm in adapters.ALGORITHMS:
+    register_agent(
+        f"morl-baselines:{_algorithm.name}",
+        target=f"mo_lcs_envs.benchmark.adapters:{_algorithm.target.rpartition(':')[2]}",
+        description=_algorithm.description,
+        requires="morl-baselines",
+    )
 
 
 def _import(target: str) -> Any:
@@ -127,7 +147,8 @@ def agent_names() -> dict[str, str]:
     """``name -> description`` of every registered agent, with '(not available yet)' where missing."""
     out = {}
     for name, entry in _REGISTRY.items():
-        out[name] = entry.description + ("" if is_available(name) else "  (not available yet)")
+        missing = f"  (needs {entry.requires})" if entry.requires else "  (not available yet)"
+        out[name] = entry.description + ("" if is_available(name) else missing)
     return out
 
 
@@ -137,6 +158,8 @@ def is_available(name: str) -> bool:
         return False
     if entry.target is None:
         return True
+    if entry.requires is not None and not adapters.available():
+        return False
     try:
         _import(entry.target)
     except UnknownAgent:
@@ -148,6 +171,10 @@ def check_agent(name: str) -> None:
     """Raise ``UnknownAgent`` with a one-line reason if ``name`` cannot be built."""
     if name in _REGISTRY:
         entry = _REGISTRY[name]
+        if entry.requires is not None and not is_available(name):
+            raise UnknownAgent(
+                f"agent {name!r} needs {entry.requires}, which is not installed: {adapters.INSTALL}"
+            )
         if entry.target is not None and not is_available(name):
             raise UnknownAgent(
                 f"agent {name!r} is not available yet: {entry.target.replace(':', '.')} does not exist in this "
@@ -173,27 +200,76 @@ def make_agent(name: str, env: gym.Env, seed: int, config: Mapping[str, Any] | N
         agent = entry.factory(env, seed, config)
     else:
         cls = _import(entry.target if entry is not None and entry.target else name)
-        agent = build_from_class(cls, env, seed, config, baseline=entry is not None)
-    # act is the one method the evaluation needs: without it the run would fail only at the first
-    # evaluation, with an AttributeError from inside the protocol (after seed 0 has learned)
+        if adapters.is_morl_baselines(cls):  # log=False, its eval for act, its train for learn
+            agent = adapters.from_class(cls, env, seed, config)
+        else:
+            agent = build_from_class(cls, env, seed, config, baseline=entry is not None)
+    if adapters.is_morl_baselines(agent):  # a factory's morl-baselines agent: its act takes tensors
+        agent = adapters.wrap(agent)
+    check_acts(agent, name)
+    return agent
+
+
+def check_acts(agent: Any, name: str) -> None:
+    """``agent`` must have a callable ``act(obs, weights)``, the one method the evaluation needs: without
+    it a run would fail only at the first evaluation, with an AttributeError from inside the protocol
+    (after seed 0 has learned). A ``ValueError`` naming ``name`` otherwise."""
     if not callable(getattr(agent, "act", None)):
         raise ValueError(
             f"agent {name!r}: {type(agent).__name__} has no callable act(obs, weights), "
             "the one method the evaluation protocol needs"
         )
+
+
+def learns(agent: Any) -> bool:
+    """Whether the harness trains ``agent`` (or an agent of the class ``agent``): a callable ``learn``."""
+    return callable(getattr(agent, "learn", None))
+
+
+def learns_steps(agent: Any) -> bool:
+    """Whether ``agent.learn`` takes a step budget, ``learn(env, n_steps=n)``."""
+    try:
+        parameters = inspect.signature(agent.learn).parameters
+    except (TypeError, ValueError):
+        return False
+    return "n_steps" in parameters
+
+
+def load_agent(name: str, path: str, env: gym.Env, seed: int, config: Mapping[str, Any] | None = None) -> Any:
+    """The agent saved in ``path`` by agent ``name``: ``cls.load(path)``, or ``cls.load(path, env,
+    seed=, **config)`` for a class whose ``load`` takes the env (one built from it, as the morl-baselines
+    adapters are). ``config`` is only for the latter (a ``ValueError`` otherwise)."""
+    config = dict(config or {})
+    cls = agent_class(name)
+    if adapters.is_morl_baselines(cls):
+        cls = adapters.adapter_for(cls)
+    try:
+        parameters = inspect.signature(cls.load).parameters
+    except (TypeError, ValueError, AttributeError):
+        raise ValueError(f"agent {name!r}: {getattr(cls, '__name__', cls)} has no load(path)") from None
+    if "env" in parameters:
+        agent = cls.load(path, env, seed=seed, **config)
+    elif config:
+        raise ValueError(
+            f"agent {name!r}: {cls.__name__}.load(path) takes the settings from the file; --config is "
+            f"not used with --agent-file (got {', '.join(map(repr, config))})"
+        )
+    else:
+        agent = cls.load(path)
+    check_acts(agent, name)
     return agent
 
 
 def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], *, baseline: bool) -> Any:
     """The construction protocol: ``cls.from_env(env, seed=, **config)`` if defined, else the baselines'
     ``cls(obs_space, action_space, [reward_dim=], config=<cls>Config(**config), seed=)``, else a third
-    party's ``cls(**config)`` given whichever of ``observation_space``, ``action_space``, ``reward_dim``
-    and ``seed`` its ``__init__`` names, by keyword."""
+    party's ``cls(**config)`` given whichever of ``env``, ``observation_space``, ``action_space``,
+    ``reward_dim`` and ``seed`` its ``__init__`` names, by keyword."""
     # a module attribute may be any callable (functools.partial, a factory object), not only a class
     name = getattr(cls, "__name__", type(cls).__name__)
     if hasattr(cls, "from_env"):
         label = f"{name}.from_env()"
-        return _call_checked(cls.from_env, label, (env,), {"seed": seed}, config, offers="the env and seed")
+        return call_checked(cls.from_env, label, (env,), {"seed": seed}, config, offers="the env and seed")
     reward_dim = getattr(env.unwrapped, "reward_dim", 1)
     if baseline:
         config_cls = _import(f"{cls.__module__}:{cls.__name__}Config")
@@ -202,6 +278,7 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
             kwargs["reward_dim"] = reward_dim
         return cls(env.observation_space, env.action_space, **kwargs)
     offered = {
+        "env": env,
         "observation_space": env.observation_space,
         "action_space": env.action_space,
         "reward_dim": reward_dim,
@@ -213,11 +290,11 @@ def build_from_class(cls: Any, env: gym.Env, seed: int, config: dict[str, Any], 
         parameters = {}
     takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
     harness = {name: value for name, value in offered.items() if name in parameters or takes_any}
-    offers = "observation_space, action_space, reward_dim and seed to the parameters so named"
-    return _call_checked(cls, f"{name}()", (), harness, config, offers=offers)
+    offers = "env, observation_space, action_space, reward_dim and seed to the parameters so named"
+    return call_checked(cls, f"{name}()", (), harness, config, offers=offers)
 
 
-def _call_checked(
+def call_checked(
     function: Callable[..., Any],
     label: str,
     args: tuple[Any, ...],

@@ -1,4 +1,9 @@
-"""An experiment is plain data: which env, which agent, how long, how often to evaluate, which seeds."""
+"""An experiment is plain data: which env, which agent, how long, how often to evaluate, which seeds.
+
+How long is a budget of learning problems (episodes, the thesis' unit) or of env steps (what deep
+agents budget): ``problems=`` or ``steps=``, one of them. ``problems=0`` scores the agent as it is built,
+without learning (a pre-trained agent).
+"""
 
 from __future__ import annotations
 
@@ -22,15 +27,23 @@ FINGERPRINT_FIELDS = (
     "agent",
     "agent_config",
     "problems",
+    "steps",
     "eval_every",
     "gamma",
     "weights",
 )
+DEFAULT_PROBLEMS = 1000
+DEFAULT_EVAL_EVERY = 50  # problems (thesis §3.3.2); a step budget is evaluated ten times by default
+STEP_SNAPSHOTS = 10
 
 
 @dataclass(frozen=True)
 class Experiment:
-    """One benchmark: an agent learning an env over ``problems`` explore episodes per seed.
+    """One benchmark: an agent learning an env over ``problems`` explore episodes, or ``steps`` env
+    steps, per seed, scored every ``eval_every`` problems (or steps).
+
+    ``problems`` defaults to 1000 and ``eval_every`` to 50 problems, or to a tenth of ``steps``;
+    ``problems=0`` scores the agent once, as built, without learning.
 
     ``eval_env_id`` scores the snapshots on another env than the one learned in (the generalisation tests
     of thesis §4.6 and §5.5: learn Env1, test Env5); the same ``env_kwargs`` and ``wrappers`` apply, and
@@ -43,9 +56,9 @@ class Experiment:
 
     env_id: str
     agent: str
-    problems: int = 1000
+    problems: int | None = None
     seeds: tuple[int, ...] = (0,)
-    eval_every: int = 50
+    eval_every: int | None = None
     gamma: float = 1.0
     env_kwargs: Mapping[str, Any] = field(default_factory=dict)
     agent_config: Mapping[str, Any] = field(default_factory=dict)
@@ -55,16 +68,28 @@ class Experiment:
     name: str = ""
     cite: str = ""
     thesis: Mapping[str, str] = field(default_factory=dict)
+    steps: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.env_id, str) or not self.env_id:
             raise ValueError(f"env_id must be a registered id, got {self.env_id!r}")
         if not isinstance(self.agent, str) or not self.agent:
             raise ValueError(f"agent must be an agent name or module:Class, got {self.agent!r}")
-        for name in ("problems", "eval_every"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if self.steps is not None and self.problems is not None:
+            raise ValueError(
+                f"give a budget of problems or of steps, not both (got problems={self.problems!r}, "
+                f"steps={self.steps!r})"
+            )
+        if self.steps is None:
+            problems = DEFAULT_PROBLEMS if self.problems is None else self.problems
+            _check_int("problems", problems, minimum=0)
+            object.__setattr__(self, "problems", problems)
+        else:
+            _check_int("steps", self.steps, minimum=1)
+        default_every = DEFAULT_EVAL_EVERY if self.steps is None else -(-self.steps // STEP_SNAPSHOTS)
+        every = default_every if self.eval_every is None else self.eval_every
+        _check_int("eval_every", every, minimum=1)
+        object.__setattr__(self, "eval_every", every)
         seeds = tuple(self.seeds)
         if (
             not seeds
@@ -90,9 +115,28 @@ class Experiment:
         object.__setattr__(self, "thesis", dict(self.thesis))
 
     @property
+    def budget_unit(self) -> str:
+        """``"problems"`` or ``"steps"``: what the budget, the checkpoints and ``eval_every`` count."""
+        return "problems" if self.steps is None else "steps"
+
+    @property
+    def budget(self) -> int:
+        """The learning budget of a seed, in :attr:`budget_unit` (0: scored without learning)."""
+        value = self.problems if self.steps is None else self.steps
+        assert value is not None  # __post_init__ set it
+        return value
+
+    @property
+    def checkpoint_key(self) -> str:
+        """The key of a curve row that holds its checkpoint: ``"problem"`` or ``"step"``."""
+        return "problem" if self.steps is None else "step"
+
+    @property
     def checkpoints(self) -> list[int]:
-        """The problem counts at which a snapshot is evaluated: 0, every ``eval_every``, and the last."""
-        points = [*range(0, self.problems, self.eval_every), self.problems]
+        """The budget counts at which a snapshot is evaluated: 0, every ``eval_every``, and the last."""
+        every = self.eval_every
+        assert every is not None  # __post_init__ set it
+        points = [*range(0, self.budget, every), self.budget]
         return sorted(set(points))
 
     def to_dict(self) -> dict[str, Any]:
@@ -117,8 +161,13 @@ class Experiment:
         return cls(**values)
 
     def fingerprint(self) -> str:
-        """A digest of the fields that decide the numbers (not the seeds, the name or the citation)."""
+        """A digest of the fields that decide the numbers (not the seeds, the name or the citation). A
+        problem budget's digest leaves ``steps`` out, so it is the one it had before step budgets."""
         data = {k: v for k, v in self.to_dict().items() if k in FINGERPRINT_FIELDS}
+        if data["steps"] is None:
+            del data["steps"]
+        else:
+            del data["problems"]
         return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     def make_env(self, *, evaluation: bool = False, **kwargs: Any) -> gym.Env:
@@ -134,3 +183,9 @@ class Experiment:
 
     def with_seeds(self, seeds: Sequence[int]) -> Experiment:
         return Experiment.from_dict({**self.to_dict(), "seeds": list(seeds)})
+
+
+def _check_int(name: str, value: object, *, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        kind = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+        raise ValueError(f"{name} must be {kind}, got {value!r}")

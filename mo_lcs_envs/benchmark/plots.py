@@ -61,38 +61,53 @@ def _band(ax, x, stats, label, color):
     )
 
 
+def _axes_of(experiment: Experiment, rows: Sequence[Mapping[str, Any]]) -> list[tuple[str, list[float]]]:
+    """The x values the curves are drawn against: the learning problems and the env steps (the budget's
+    own checkpoints, and the other as the mean the learning env counted, when the seeds recorded it)."""
+    key = experiment.checkpoint_key
+    budget = [float(r[key]) for r in rows]
+    other = "env_steps" if key == "problem" else "episodes"
+    counted = [float(r[other]["mean"]) for r in rows] if all(other in r for r in rows) else None
+    problems, steps = (budget, counted) if key == "problem" else (counted, budget)
+    return [(label, x) for label, x in (("learning problems", problems), ("environment steps", steps)) if x]
+
+
 def learning_curves(plt, experiment: Experiment, summary: Mapping[str, Any], path: Path) -> str:
+    """THV against THV* and %OP against 100 % (the start-state hypervolume and the env steps for envs
+    without per-cell fronts), against the learning problems and, below, against the env steps."""
     rows = summary["checkpoints"]
-    x = [r["problem"] for r in rows]
     has_thv = "thv" in rows[0]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    x_axes = _axes_of(experiment, rows)
+    fig, grid = plt.subplots(len(x_axes), 2, figsize=(11, 4 * len(x_axes)), squeeze=False)
     title = (
         f"{experiment.agent} on {experiment.env_id}"
         + (f", scored on {experiment.eval_env_id}" if experiment.eval_env_id else "")
         + f" ({len(summary['seeds'])} seeds, gamma {experiment.gamma})"
     )
     fig.suptitle(title)
-    if has_thv:
-        _band(
-            axes[0], x, {k: [r["thv"][k] for r in rows] for k in ("mean", "std", "min", "max")}, "THV", "C0"
-        )
-        axes[0].axhline(rows[0]["thv_star"]["mean"], color="k", linestyle="--", label="THV*")
-        axes[0].set_ylabel("THV (sum over open cells)")
-        op = {k: [100 * np.asarray(r["op"][k]) for r in rows] for k in ("mean", "std", "min", "max")}
-        _band(axes[1], x, op, "%OP", "C1")
-        axes[1].axhline(100, color="k", linestyle="--", label="100 %")
-        axes[1].set_ylabel("%OP (mean over weights)")
-    else:
-        key = "hv_start" if "hv_start" in rows[0] else "expected_utility"
-        _band(axes[0], x, {k: [r[key][k] for r in rows] for k in ("mean", "std", "min", "max")}, key, "C0")
-        axes[0].set_ylabel(key)
-        steps = {k: [np.asarray(r["env_steps"][k]) for r in rows] for k in ("mean", "std", "min", "max")}
-        _band(axes[1], x, steps, "env steps", "C1")
-        axes[1].set_ylabel("environment steps so far")
-    for ax in axes:
-        ax.set_xlabel("learning problems")
-        ax.legend(loc="lower right")
-        ax.grid(alpha=0.3)
+    for axes, (x_label, x) in zip(grid, x_axes, strict=True):
+        if has_thv:
+            thv = {k: [r["thv"][k] for r in rows] for k in ("mean", "std", "min", "max")}
+            _band(axes[0], x, thv, "THV", "C0")
+            axes[0].axhline(rows[0]["thv_star"]["mean"], color="k", linestyle="--", label="THV*")
+            axes[0].set_ylabel("THV (sum over open cells)")
+            op = {k: [100 * np.asarray(r["op"][k]) for r in rows] for k in ("mean", "std", "min", "max")}
+            _band(axes[1], x, op, "%OP", "C1")
+            axes[1].axhline(100, color="k", linestyle="--", label="100 %")
+            axes[1].set_ylabel("%OP (mean over weights)")
+        else:
+            key = "hv_start" if "hv_start" in rows[0] else "expected_utility"
+            _band(
+                axes[0], x, {k: [r[key][k] for r in rows] for k in ("mean", "std", "min", "max")}, key, "C0"
+            )
+            axes[0].set_ylabel(key)
+            steps = {k: [np.asarray(r["env_steps"][k]) for r in rows] for k in ("mean", "std", "min", "max")}
+            _band(axes[1], x, steps, "env steps", "C1")
+            axes[1].set_ylabel("environment steps so far")
+        for ax in axes:
+            ax.set_xlabel(x_label)
+            ax.legend(loc="lower right")
+            ax.grid(alpha=0.3)
     return _save(fig, path)
 
 
@@ -117,6 +132,9 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
     if true is not None and len(true):
         ax.plot(true[:, 0], true[:, 1], "o--", color="k", label="true front", markersize=8, fillstyle="none")
     ax.scatter(learned[:, 0], learned[:, 1], color="C3", label="learned (one per weight)", zorder=3)
+    own = np.asarray(last.get("set_start", []), dtype=float)
+    if own.ndim == 2 and own.shape[0] and own.shape[1] == 2:  # predict_front / track: the agent's own set
+        ax.scatter(own[:, 0], own[:, 1], marker="x", color="C2", label="agent's set", zorder=4)
     where = f" from {tuple(last['start'])}" if "start" in last else " from the start"
     ax.set_title(f"{experiment.eval_env_id or experiment.env_id}: learned vs true front{where}")
     # every grid world's reward is [time, treasure] (SPEC §1); the other families order theirs otherwise

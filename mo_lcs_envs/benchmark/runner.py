@@ -30,6 +30,13 @@ import numpy as np
 from mo_lcs_envs._files import check_writable, remove_leftovers, write_atomically
 from mo_lcs_envs.benchmark import agents_registry
 from mo_lcs_envs.benchmark.experiment import Experiment
+from mo_lcs_envs.benchmark.threads import (
+    DEFAULT_THREADS,
+    check_threads,
+    pin_torch,
+    thread_variables,
+    worker_environment,
+)
 from mo_lcs_envs.evaluation.protocol import check_weights, evaluate
 
 RESULTS_VERSION = 1
@@ -48,10 +55,24 @@ SUMMARY_METRICS = (
     "igd",
     "sparsity",
 )
+# Front recall against the full front and against the convex coverage set, side by side: of the greedy
+# returns for the evaluation weights, and of the agent's own set (``predict_front`` / ``track``), over
+# every open cell and from the start cell. (row label, full-front key, CCS key)
+RECALL_ROWS = (
+    ("act(obs, w), every cell", "front_recall", "ccs_recall"),
+    ("act(obs, w), start cell", "front_recall_start", "ccs_recall_start"),
+    ("agent's set, every cell", "set_recall", "set_ccs_recall"),
+    ("agent's set, start cell", "set_recall_start", "set_ccs_recall_start"),
+)
+RECALL_METRICS = (
+    *(key for _, *keys in RECALL_ROWS for key in keys if key != "front_recall"),
+    "set_precision",
+)
 # What ``summarise`` averages from each curve row, and what the plots read: a stored seed must hold
-# numbers (or arrays of them) there.
-SUMMARISED = (*SUMMARY_METRICS, "env_steps", "op_per_weight", "steps_per_weight")
-PLOTTED = ("returns_start", "front_start", "start")
+# numbers (or arrays of them) there. ``env_steps`` and ``episodes`` are what the learning env counted,
+# so a curve reads against either, whichever the budget was.
+SUMMARISED = (*SUMMARY_METRICS, *RECALL_METRICS, "env_steps", "episodes", "op_per_weight", "steps_per_weight")
+PLOTTED = ("returns_start", "front_start", "start", "set_start")
 # What a seed result says of the media drawn from its agent (the policy map, the rollout video files).
 MEDIA_FIELDS = ("policy_map", "rollout_video")
 # Printed as 0 in the table: the rounding noise of sums and differences (a std of 1.1e-16), not a value.
@@ -212,12 +233,13 @@ def _check_result(data: Any, experiment: Experiment, seed: int, path: Path) -> N
     if not isinstance(curve, list) or len(curve) != len(checkpoints):
         rows = f"{len(curve)} row(s)" if isinstance(curve, list) else f"a {type(curve).__name__}"
         raise _Unreadable(f"its curve has {rows}, the experiment {len(checkpoints)} checkpoints")
-    for row, problem in zip(curve, checkpoints, strict=True):
-        if not isinstance(row, dict) or row.get("problem") != problem:
-            raise _Unreadable(f"its curve has no row for problem {problem} where one is due")
+    key_name = experiment.checkpoint_key
+    for row, point in zip(curve, checkpoints, strict=True):
+        if not isinstance(row, dict) or row.get(key_name) != point:
+            raise _Unreadable(f"its curve has no row for {key_name} {point} where one is due")
         for key in (*SUMMARISED, *PLOTTED):
             if key in row and not _is_numbers(row[key]):
-                raise _Unreadable(f"{key} at problem {problem} is {_short(row[key])}, not a number")
+                raise _Unreadable(f"{key} at {key_name} {point} is {_short(row[key])}, not a number")
     for key in ("learn_seconds", "eval_seconds"):
         if key in data and not _is_number(data[key]):
             raise _Unreadable(f"{key} is {_short(data[key])}, not a number")
@@ -309,16 +331,43 @@ def check_eval_env(experiment: Experiment, env: gym.Env, eval_env: gym.Env) -> N
         )
 
 
+def learn_until(agent: Any, env: StepCounter, experiment: Experiment, checkpoint: int, done: int) -> None:
+    """Train ``agent`` in ``env`` from ``done`` to ``checkpoint`` (problems or steps, by the budget).
+
+    A step budget goes to ``learn(env, n_steps=n)`` when the agent takes one (the steps still missing,
+    so an earlier overshoot is made up); an agent that counts problems only learns one problem at a
+    time until ``env`` has counted the steps, passing the checkpoint by less than one episode (the
+    curve records the steps it took)."""
+    if experiment.steps is None:
+        agent.learn(env, checkpoint - done)
+        return
+    if agents_registry.learns_steps(agent):
+        if checkpoint > env.steps:
+            agent.learn(env, n_steps=checkpoint - env.steps)
+        return
+    while env.steps < checkpoint:
+        before = env.steps
+        agent.learn(env, 1)
+        if env.steps == before:
+            raise ValueError(
+                f"agent {experiment.agent!r}: learn(env, 1) took no env step, so a step budget cannot be "
+                "met (give it a problem budget, or a learn(env, n_problems, *, n_steps) that takes one)"
+            )
+
+
 def run_seed(
     experiment_data: Mapping[str, Any],
     seed: int,
     media_dir: str | None = None,
     report: Callable[[str, int], None] | None = None,
+    threads: int | None = DEFAULT_THREADS,
 ) -> dict[str, Any]:
     """Learn and evaluate one seed; returns the seed's results (the caller writes them).
 
-    ``report(kind, n)`` is told of progress: ``("learn", problems)`` and ``("eval", 1)``.
+    ``report(kind, n)`` is told of progress: ``("learn", problems or steps)`` and ``("eval", 1)``.
     ``media_dir``: also record the policy map and write the rollout video there (done for one seed).
+    ``threads``: torch's thread count while the seed runs (:mod:`mo_lcs_envs.benchmark.threads`;
+    ``None`` leaves it). An agent's ``close()``, if it has one, is called at the end.
     """
     experiment = Experiment.from_dict(experiment_data)
     env, config = make_learning_env(experiment)
@@ -326,15 +375,34 @@ def run_seed(
     reward_dim = getattr(eval_env.unwrapped, "reward_dim", 1)
     weights = check_weights(experiment.weights, reward_dim)  # a scalar env: its one weight [[1.0]]
     agent = agents_registry.make_agent(experiment.agent, env, seed, config)
+    restore_threads = pin_torch(threads)  # after the agent is built: it imports torch, if it uses it
+    try:
+        return _learn_and_score(experiment, seed, agent, env, eval_env, weights, media_dir, report)
+    finally:
+        restore_threads()
+        if callable(getattr(agent, "close", None)):
+            agent.close()
+
+
+def _learn_and_score(
+    experiment: Experiment,
+    seed: int,
+    agent: Any,
+    env: StepCounter,
+    eval_env: gym.Env,
+    weights: np.ndarray,
+    media_dir: str | None,
+    report: Callable[[str, int], None] | None,
+) -> dict[str, Any]:
     env.reset(seed=seed)
-    can_learn = callable(getattr(agent, "learn", None))
+    can_learn = agents_registry.learns(agent) and experiment.budget > 0
     curve = []
     learned = 0
     learn_seconds = eval_seconds = 0.0
     for checkpoint in experiment.checkpoints:
         if checkpoint > learned and can_learn:
             start = time.perf_counter()
-            agent.learn(env, checkpoint - learned)
+            learn_until(agent, env, experiment, checkpoint, learned)
             learn_seconds += time.perf_counter() - start
             if report:
                 report("learn", checkpoint - learned)
@@ -344,7 +412,8 @@ def run_seed(
         eval_seconds += time.perf_counter() - start
         if report:
             report("eval", 1)
-        curve.append({"problem": checkpoint, "env_steps": env.steps, **metrics})
+        row = {experiment.checkpoint_key: checkpoint, "env_steps": env.steps, "episodes": env.episodes}
+        curve.append({**row, **metrics})
     result: dict[str, Any] = {
         "version": RESULTS_VERSION,
         "fingerprint": experiment.fingerprint(),
@@ -373,6 +442,7 @@ def _run_local(
     workers: int,
     on_done,
     progress,
+    threads: int | None = DEFAULT_THREADS,
 ):
     data = experiment.to_dict()
     failure: BaseException | None = None  # the first seed that raised; the others still run and are kept
@@ -380,19 +450,24 @@ def _run_local(
         for seed in seeds:
             media = str(out) if seed == media_seed else None
             # the lambda is called at once, inside this iteration
-            failure = _deliver(lambda: run_seed(data, seed, media, progress.update), on_done, failure)  # noqa: B023
+            failure = _deliver(
+                lambda: run_seed(data, seed, media, progress.update, threads),  # noqa: B023
+                on_done,
+                failure,
+            )
         if failure is not None:
             raise failure
         return
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")  # fork and pygame/threads do not mix
-    with context.Manager() as manager:
+    # the workers inherit the thread-count variables: their libraries read them when they load
+    with worker_environment(threads), context.Manager() as manager:
         queue = manager.Queue()
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_signals)
         try:
             pending = {
-                pool.submit(_queued_run, data, seed, str(out) if seed == media_seed else None, queue)
+                pool.submit(_queued_run, data, seed, str(out) if seed == media_seed else None, queue, threads)
                 for seed in seeds
             }
             while pending:
@@ -449,9 +524,9 @@ def _exit_worker(signum, frame) -> None:
     raise SystemExit(128 + signum)  # between seeds, multiprocessing exits on it without a traceback
 
 
-def _queued_run(data, seed, media, queue):
+def _queued_run(data, seed, media, queue, threads):
     try:
-        return run_seed(data, seed, media, lambda kind, n: queue.put((kind, n)))
+        return run_seed(data, seed, media, lambda kind, n: queue.put((kind, n)), threads)
     except SystemExit as stop:
         # the pool would report it as the seed's error and wait for the next seed: exit, unwound
         os._exit(stop.code if isinstance(stop.code, int) else 1)
@@ -474,6 +549,7 @@ def _run_ray(
     workers: int,
     on_done,
     progress,
+    threads: int | None = DEFAULT_THREADS,
 ):
     try:
         import ray
@@ -484,14 +560,20 @@ def _run_ray(
         ray.init(num_cpus=max(1, workers), include_dashboard=False, log_to_driver=False)
     try:
         remote: Any = ray.remote(run_seed)  # pyright cannot see through Ray's decorator overloads
+        variables = thread_variables(threads)
+        if variables:  # Ray's workers load their libraries with these set
+            remote = remote.options(runtime_env={"env_vars": variables})
         data = experiment.to_dict()
-        refs = {remote.remote(data, seed, str(out) if seed == media_seed else None): seed for seed in seeds}
+        refs = {
+            remote.remote(data, seed, str(out) if seed == media_seed else None, None, threads): seed
+            for seed in seeds
+        }
         pending = list(refs)
         failure: BaseException | None = None  # as in the local backend: the other seeds are kept
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             for ref in done:
-                progress.update("learn", experiment.problems)
+                progress.update("learn", experiment.budget)
                 progress.update("eval", len(experiment.checkpoints))
                 failure = _deliver(lambda: ray.get(ref), on_done, failure)  # noqa: B023  (called at once)
         if failure is not None:
@@ -508,7 +590,7 @@ BACKENDS = {"local": _run_local, "ray": _run_ray}
 class _Progress:
     """Two bars, learning problems and evaluation snapshots, over all pending seeds (tqdm if installed)."""
 
-    def __init__(self, total_problems: int, total_evals: int, enabled: bool) -> None:
+    def __init__(self, total_learning: int, total_evals: int, enabled: bool, unit: str = "problems") -> None:
         self.bars: dict[str, Any] = {}
         if not enabled:
             return
@@ -516,7 +598,8 @@ class _Progress:
             from tqdm.auto import tqdm
         except ImportError:
             return
-        self.bars["learn"] = tqdm(total=total_problems, desc="learning  (problems)", unit="pb", position=0)
+        short = "pb" if unit == "problems" else "st"
+        self.bars["learn"] = tqdm(total=total_learning, desc=f"learning  ({unit})", unit=short, position=0)
         self.bars["eval"] = tqdm(total=total_evals, desc="evaluation (snapshots)", unit="ev", position=1)
 
     def update(self, kind: str, n: int) -> None:
@@ -537,10 +620,16 @@ def run(
     progress: bool = True,
     log: Callable[[str], None] = print,
     plots: bool = True,
+    threads: int | None = DEFAULT_THREADS,
 ) -> dict[str, Any]:
-    """Run every seed of ``experiment`` into ``out`` (reusing finished seeds) and summarise it."""
+    """Run every seed of ``experiment`` into ``out`` (reusing finished seeds) and summarise it.
+
+    Each worker runs torch, OpenMP and BLAS with ``threads`` threads (one by default; ``None``: the
+    libraries' own defaults, usually one per core); a thread-count variable the user has set wins
+    (:mod:`mo_lcs_envs.benchmark.threads`)."""
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
+    check_threads(threads)
     agents_registry.check_agent(experiment.agent)
     for env_id in (experiment.env_id, experiment.eval_env_id):
         if env_id is not None and env_id not in gym.registry:
@@ -558,7 +647,9 @@ def run(
     check_eval_env(experiment, learning_env, probe)
     probe.close()
     # build the agent once, so a bad agent_config fails here, before experiment.json is written
-    agents_registry.make_agent(experiment.agent, learning_env, experiment.seeds[0], config)
+    probe_agent = agents_registry.make_agent(experiment.agent, learning_env, experiment.seeds[0], config)
+    if callable(getattr(probe_agent, "close", None)):
+        probe_agent.close()
     learning_env.close()
     out_dir = prepare_out_dir(experiment, out)
     results: dict[int, dict[str, Any]] = {}
@@ -592,16 +683,20 @@ def run(
     if new:
         log(
             f"running seed(s) {', '.join(map(str, new))} of {experiment.name or experiment.env_id} "
-            f"({experiment.agent}, {experiment.problems} problems, backend {backend}, {workers} worker(s))"
+            f"({experiment.agent}, {experiment.budget} {experiment.budget_unit}, backend {backend}, "
+            f"{workers} worker(s))"
         )
     if media_seed is not None and media_seed not in new:
         log(f"relearning seed {media_seed} for the rollout video (its stored result is kept)")
     if pending:
         bars = _Progress(
-            len(pending) * experiment.problems, len(pending) * len(experiment.checkpoints), progress
+            len(pending) * experiment.budget,
+            len(pending) * len(experiment.checkpoints),
+            progress,
+            experiment.budget_unit,
         )
         try:
-            BACKENDS[backend](experiment, pending, media_seed, out_dir, workers, on_done, bars)
+            BACKENDS[backend](experiment, pending, media_seed, out_dir, workers, on_done, bars, threads)
         finally:
             bars.close()
     summary = summarise(experiment, [results[s] for s in experiment.seeds])
@@ -632,8 +727,8 @@ def summarise(experiment: Experiment, seed_results: Sequence[Mapping[str, Any]])
     """Mean, standard deviation, min and max over seeds of every metric at every checkpoint."""
     curves = [r["curve"] for r in seed_results]
     checkpoints = []
-    for i, problem in enumerate(experiment.checkpoints):
-        row: dict[str, Any] = {"problem": problem}
+    for i, point in enumerate(experiment.checkpoints):
+        row: dict[str, Any] = {experiment.checkpoint_key: point}
         for metric in SUMMARISED:
             values = [c[i][metric] for c in curves if metric in c[i]]
             if not values:
@@ -680,13 +775,45 @@ def format_table(summary: Mapping[str, Any], thesis: Mapping[str, str] | None = 
         rows.append(("steps per weight", " ".join(_fmt(v) for v in per), thesis.get("steps", "")))
     width = [max(len(row[i]) for row in rows) for i in range(2)]
     table = [f"{name:<{width[0]}}  {ours:<{width[1]}}  {figure}".rstrip() for name, ours, figure in rows]
-    lines = [f"after {final['problem']} problems, {n} seed(s): mean ± std (min .. max)", table[0]]
+    lines = [f"{_when(final)}, {n} seed(s): mean ± std (min .. max)", table[0]]
     lines += ["-" * max(map(len, table)), *table[1:]]
+    lines += _recall_table(final)
     lines.append(
         f"time: learning {summary['learn_seconds']:.1f} s, evaluation {summary['eval_seconds']:.1f} s "
         f"({100 * summary['eval_share']:.0f} % evaluation)"
     )
     return "\n".join(lines)
+
+
+def _when(final: Mapping[str, Any]) -> str:
+    """What the agent had learned at the final snapshot: "after 1000 problems", "after 20,000 env steps
+    (312 problems)", or "pre-trained" for an agent scored without learning."""
+    if "step" in final:
+        episodes = final.get("episodes", {}).get("mean")
+        problems = "" if episodes is None else f" ({episodes:,.0f} problems on average)"
+        return f"after {final['step']:,} env steps{problems}"
+    if final["problem"] == 0:
+        return "pre-trained (scored without learning)"
+    return f"after {final['problem']} problems"
+
+
+def _recall_table(final: Mapping[str, Any]) -> list[str]:
+    """The rows of :data:`RECALL_ROWS` that were measured, full front and CCS side by side."""
+    rows = [
+        (label, *(_mean_std(final[key]) if key in final else "-" for key in keys))
+        for label, *keys in RECALL_ROWS
+        if any(key in final for key in keys)
+    ]
+    if not rows:
+        return []
+    rows.insert(0, ("front recall", "full front", "convex coverage set"))
+    width = [max(len(row[i]) for row in rows) for i in range(2)]
+    table = [f"{label:<{width[0]}}  {full:<{width[1]}}  {ccs}".rstrip() for label, full, ccs in rows]
+    return ["", table[0], "-" * max(map(len, table)), *table[1:]]
+
+
+def _mean_std(stats: Mapping[str, Any]) -> str:
+    return f"{_fmt(stats['mean'])} ± {_fmt(stats['std'])}"
 
 
 def _fmt(value: Any) -> str:

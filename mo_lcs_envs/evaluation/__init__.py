@@ -1,9 +1,12 @@
-"""The evaluation protocol (AGENTS-SPEC §3): hypervolume, THV, %OP, front recall/precision, rollouts."""
+"""The evaluation protocol (the agents contract §3): hypervolume, THV, %OP, front recall/precision,
+rollouts, and the scores of an agent's own set of policies."""
 
 from mo_lcs_envs.core.pareto import convex_coverage_set, non_dominated
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 from mo_lcs_envs.evaluation.protocol import (
     Agent,
+    agent_discount,
+    agent_set,
     cardinality,
     check_weights,
     default_weights,
@@ -15,6 +18,7 @@ from mo_lcs_envs.evaluation.protocol import (
     op_rate,
     reference_point,
     rollout,
+    set_source,
     sparsity,
     start_cell,
     sync_time_limit,
@@ -24,6 +28,8 @@ from mo_lcs_envs.evaluation.protocol import (
 
 __all__ = [
     "Agent",
+    "agent_discount",
+    "agent_set",
     "cardinality",
     "check_weights",
     "convex_coverage_set",
@@ -38,6 +44,7 @@ __all__ = [
     "op_rate",
     "reference_point",
     "rollout",
+    "set_source",
     "sparsity",
     "start_cell",
     "sync_time_limit",
