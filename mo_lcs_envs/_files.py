@@ -49,7 +49,7 @@ def writable_target(path: str | os.PathLike[str]) -> Path:
     target = Path(os.path.realpath(path))
     try:
         mode = os.stat(target).st_mode
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # a new file (a bad parent is named when created)
         return target
     if stat.S_ISDIR(mode):
         raise IsADirectoryError(f"cannot write {path}: it is a directory")
