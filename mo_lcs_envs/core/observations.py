@@ -1,4 +1,6 @@
-"""The three observation encoders of the grid worlds (SPEC §1, "Observation modes").
+"""The three observation encoders of the grid worlds (``obs_mode``, thesis §3, §4.5.1), and the one bit
+packer of every ``"neighbors"`` view (grid worlds and CoinRun): each code in a fixed number of bits, most
+significant first.
 
 Every encoder is evaluated once per cell when an env is built; ``step`` only looks the result up.
 """
@@ -44,20 +46,28 @@ def neighbor_chars(layout: Sequence[str], cell: tuple[int, int]) -> str:
     return "".join(chars)
 
 
-def bits_per_cell(layout: Sequence[str]) -> int:
-    """The fewest bits covering the largest code present in the map (2 for the mazes)."""
-    largest = max(SYMBOL_CODES[PERCEIVED[c]] for row in layout for c in row)
+def code_bits(largest: int) -> int:
+    """The fewest bits (at least 1) that hold every code up to ``largest``."""
     return max(1, int(largest).bit_length())
 
 
-def encode_neighbors(chars: str, bits: int) -> np.ndarray:
-    """Concatenate each char's code in ``bits`` bits, most significant bit first, as ``int8``."""
-    out = np.zeros(len(chars) * bits, dtype=np.int8)
-    for i, char in enumerate(chars):
-        code = SYMBOL_CODES[char]
+def bits_per_cell(layout: Sequence[str]) -> int:
+    """The fewest bits covering the largest code present in the map (2 for the mazes)."""
+    return code_bits(max(SYMBOL_CODES[PERCEIVED[c]] for row in layout for c in row))
+
+
+def pack_codes(codes: Sequence[int], bits: int) -> np.ndarray:
+    """Concatenate each code in ``bits`` bits, most significant bit first, as ``int8``."""
+    out = np.zeros(len(codes) * bits, dtype=np.int8)
+    for i, code in enumerate(codes):
         for b in range(bits):
             out[i * bits + b] = (code >> (bits - 1 - b)) & 1
     return out
+
+
+def encode_neighbors(chars: str, bits: int) -> np.ndarray:
+    """The grid-world codes of ``chars``, packed by :func:`pack_codes`."""
+    return pack_codes([SYMBOL_CODES[char] for char in chars], bits)
 
 
 def observation_space(obs_mode: str, shape: tuple[int, int], bits: int) -> spaces.Space:
