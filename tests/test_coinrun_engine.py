@@ -576,3 +576,50 @@ def test_a_search_that_reaches_its_horizon_is_complete_whatever_it_visited():
         env.search(horizon=4, max_states=10)
     # what it had searched completely goes with the error, for a caller that can use a partial answer
     assert error.value.depth == 3 and error.value.found == env.search(horizon=3)
+
+
+# Raw engine steps walking right along Env1's platform into the coin (6, 9), from (6, 5): info["agent_state"]
+# after each step. The coin is touched in the first half-step of the last step, and the step goes on.
+COIN_STEP_TRACE = [
+    (5.0, 4.0, 0.10000000149011612, 0.0),
+    (5.100000381469727, 4.0, 0.18000000715255737, 0.0),
+    (5.280000686645508, 4.0, 0.24400001764297485, 0.0),
+    (5.524001121520996, 4.0, 0.29520002007484436, 0.0),
+    (5.819201469421387, 4.0, 0.3361600339412689, 0.0),
+    (6.155361175537109, 4.0, 0.3689280152320862, 0.0),
+    (6.524289131164551, 4.0, 0.39514240622520447, 0.0),
+    (6.919431686401367, 4.0, 0.4161139130592346, 0.0),
+    (7.335545539855957, 4.0, 0.4328911304473877, 0.0),
+    (7.768436431884766, 4.0, 0.44631290435791016, 0.0),
+    (8.214749336242676, 4.0, 0.4570503234863281, 0.0),
+    (8.671799659729004, 4.0, 0.46564024686813354, 0.0),
+]
+
+
+def test_the_coin_step_completes_the_move():
+    """coinrun.cpp's half-step loop stops only at zero velocity: a coin touched in the first half-step
+    ends the episode, not the step, so the agent moves the previous step's whole vx, not half of it."""
+    env = gym.make("CoinRun-Env1-v0", sub_actions=(1, 0), markers=False, max_episode_steps=1000)
+    env.reset(seed=0, options={"start": (6, 5)})
+    trace, rewards = [], []
+    terminated = False
+    while not terminated:
+        _, reward, terminated, truncated, info = env.step(eng.RIGHT)
+        assert not truncated
+        trace.append(info["agent_state"])
+        rewards.append(reward)
+    assert trace == COIN_STEP_TRACE and rewards == [0.0] * 11 + [1000.0]
+    (x0, _, vx0, _), (x1, *_) = trace[-2:]
+    assert int(x0) + 1 == 9  # the first half-step's 2x2 touch already reaches the coin's column
+    assert x1 == f32(f32(x0 + vx0 / 2) + vx0 / 2) == pytest.approx(x0 + vx0, abs=1e-6)
+
+
+def test_a_lethal_cell_ends_the_episode_not_the_step():
+    """The same rule for death: lava touched in the first half-step, the second still moves the agent."""
+    rows = ("A......A", "A......A", "A..^...A", "AAAAAAAA")
+    e = engine(rows, start=(1, 1))
+    e.x, e.vx = f32(2.9), 0.5  # falling past the lava's row: the first half-step touches columns 2-3
+    e.step(eng.NOTHING)
+    assert e.dead and e.done
+    # both half-steps of (vx / 2, vy / 2) = (0.25, -0.1), the second after the lava was touched
+    assert (e.x, e.y) == (f32(f32(f32(2.9) + 0.25) + 0.25), f32(f32(2.0 - 0.1) - 0.1))

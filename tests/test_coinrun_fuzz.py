@@ -1,5 +1,5 @@
 """Property-based fuzzing of CoinRun: any action sequence keeps the agent inside the level, finite, and
-every reward inside ``reward_space`` (SPEC §1, §3)."""
+every reward inside ``reward_space``."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import mo_lcs_envs
+from mo_lcs_envs.envs.coinrun import engine as eng
 
 IDS = [i for i in mo_lcs_envs.ENV_IDS if "CoinRun" in i]
 
@@ -42,8 +43,15 @@ def test_any_action_sequence_stays_inside_and_rewards_in_bounds(env_id, physics,
         assert all(math.isfinite(v) for v in (x, y, vx, vy))
         assert 0.0 <= x <= base.n_cols and 0.0 <= y <= base.n_rows
         assert abs(vx) <= 0.5 and abs(vy) <= 1.5
+        # the cell is the floored corner of the box (thesis §5.3.1)
+        cx, cy = base.engine.corner()
+        assert info["cell"] == (base.n_rows - 1 - math.floor(cy), math.floor(cx))
         row, col = info["cell"]
         assert 0 <= row < base.n_rows and 0 <= col < base.n_cols
-        assert base.layout[row][col] not in "ASab"  # never inside a wall
+        # the corner may sit a sliver inside a wall (the 2018 engine tests the feet at x + 0.1 and
+        # x + 0.9, procgen its corners at 98 %), the box's centre never does
+        height = eng.PROCGEN_HEIGHT if physics == "procgen" else 1.0
+        centre = (base.n_rows - 1 - math.floor(cy + height / 2), math.floor(cx + 0.5))
+        assert base.layout[centre[0]][centre[1]] not in eng.WALL_CHARS, (centre, info)
         if terminated or truncated:
             env.reset()

@@ -1,4 +1,4 @@
-"""The CoinRun engine: OpenAI's 2018 ``coinrun.cpp`` agent physics, re-implemented in pure Python (SPEC §3).
+"""The CoinRun engine: OpenAI's 2018 ``coinrun.cpp`` agent physics, re-implemented in pure Python.
 
 One engine serves every level. Units are cells and ``y`` points up (level row ``r`` of a level drawn
 top-first is ``y = H - 1 - r``). The state ``(x, y, vx, vy, spring)`` is IEEE-754 single precision: every
@@ -18,7 +18,9 @@ Two physics variants:
 
 The engine knows nothing about rewards: it reports what happened in ``collected`` (the coins touched in
 the last step, as ``(row, col, char)``), ``dead`` (a lethal cell was touched) and ``done`` (a coin in
-``terminal_coins`` was collected, or the agent died). The env turns those into rewards.
+``terminal_coins`` was collected, or the agent died). It is the first of CoinRun's four layers: engine,
+then decisions (``search.py``), then the task's rewards (``tasks.py``), then the env (``env.py``); see
+``docs/coinrun.md``.
 """
 
 from __future__ import annotations
@@ -106,6 +108,29 @@ _PG_YX = (1, 0)
 PAD = 3
 
 
+def _pg_flush(
+    pos: float,
+    moved: float,
+    forward: bool,
+    r: float,
+    span_of: Callable[[float], tuple[int, int]],
+    span: tuple[int, int],
+) -> tuple[float, tuple[int, int]]:
+    """procgen's ``sub_step`` after a blocked move from ``pos`` to ``moved`` along one axis: the box of
+    half-size ``r`` put flush against the cell border it crossed (moving ``forward``: towards larger
+    coordinates). Returns the new position and the cells ``span_of`` it gives its corners (``span``,
+    theirs before the move, if the box is back where it was)."""
+    slot = _SLOT
+    if forward:
+        slot[0] = moved + r
+        slot[0] = math.floor(slot[0]) - r
+    else:
+        slot[0] = moved - r
+        slot[0] = math.ceil(slot[0]) + r
+    flush = slot[0]
+    return flush, (span if flush == pos else span_of(flush))
+
+
 class CoinRunEngine:
     """The CoinRun agent on one level: float32 state, one ``step(action)`` per engine step.
 
@@ -154,15 +179,10 @@ class CoinRunEngine:
         self._coin = bytearray(self._coin_start)
         self._special = bytearray(1 if (self._coin_start[i] or self._lethal[i]) else 0 for i in range(size))
         self._has_crates = any(self._crate)
-        # procgen: a crate among the cells _pg_crates tests for an agent whose (int(x), int(y)) is this cell
-        self._crate_near = bytearray(size)
-        for i in range(size):
-            if self._crate[i]:
-                for ry in (-1, 0, 1):
-                    for rx in (-1, 0, 1):
-                        j = i + ry * self.stride + rx
-                        if 0 <= j < size:
-                            self._crate_near[j] = 1
+        # procgen: whether a crate (for _pg_crates) or a coin or lethal cell (for the touch test) lies among
+        # the 3x3 cells around the cell (int(x), int(y)) of the box's centre, the only ones the box can reach
+        self._crate_near = self._near(self._crate)
+        self._special_near = self._near(self._special)
         self.x = self.y = self.vx = self.vy = self.spring = 0.0
         self.supported = False
         self.on_crate = False  # procgen's is_on_crate: landed on a crate in the last step
@@ -172,6 +192,18 @@ class CoinRunEngine:
         self._step = self._step_procgen if physics == "procgen" else self._step_2018
 
     # ------------------------------------------------------------------ geometry
+    def _near(self, cells: bytearray) -> bytearray:
+        """1 at every flat index within one cell (diagonals included) of a non-zero entry of ``cells``."""
+        near = bytearray(len(cells))
+        for i, flag in enumerate(cells):
+            if flag:
+                for ry in (-1, 0, 1):
+                    for rx in (-1, 0, 1):
+                        j = i + ry * self.stride + rx
+                        if 0 <= j < len(cells):
+                            near[j] = 1
+        return near
+
     def index(self, cx: int, cy: int) -> int:
         """Flat index of the cell ``(cx, cy)`` (x right, y up) in the padded arrays."""
         return (cy + PAD) * self.stride + cx + PAD
@@ -190,10 +222,15 @@ class CoinRunEngine:
         return self.x, self.y
 
     def cell(self) -> tuple[int, int]:
-        """The agent's rounded cell ``(row, col)``: ``col = floor(x + 0.5)``, ``row = H - 1 - floor(y + 0.5)``
-        for the box's bottom-left corner ``(x, y)`` (SPEC §3)."""
+        """The agent's cell ``(row, col)``: ``col = floor(x)``, ``row = H - 1 - floor(y)`` for the box's
+        bottom-left corner ``(x, y)``. Thesis §5.3.1: a position in ``x = [0, 1), y = [0, 1)`` is the
+        state of that cell; the de-aliasing markers of §5.3.2 were placed for this mapping."""
         x, y = self.corner()
-        return self.height - 1 - math.floor(y + 0.5), math.floor(x + 0.5)
+        return self.height - 1 - math.floor(y), math.floor(x)
+
+    def coin_present(self, row: int, col: int) -> bool:
+        """Whether the level cell ``(row, col)`` holds a coin that has not been collected."""
+        return bool(self._coin[self.index(col, self.height - 1 - row)])
 
     def coin_state(self) -> bytes:
         """A cheap snapshot of which coins are left (changes only when one is collected)."""
@@ -269,7 +306,7 @@ class CoinRunEngine:
         x, y, vx, vy, spring = self.x, self.y, self.vx, self.vy, self.spring
         supported = False
         if spring > 0.0 and vy == 0.0 and dy == 0:
-            # the jump fires when jump is released (SPEC §3)
+            # the jump fires when jump is released (docs/coinrun.md)
             vy = MAX_JUMP
             if self.jump_noise is not None:
                 vx, vy = self._noisy_jump(vx)
@@ -338,8 +375,10 @@ class CoinRunEngine:
                         vx = 0.0
                     else:
                         x = nx
+            # A coin or a lethal cell touched here ends the episode but not the step: coinrun.cpp's
+            # half-step loop stops only when both velocities are zero, so the agent completes its move.
             self._touch((int(y) + PAD) * stride + ix + PAD)
-            if self.done or (vx == 0.0 and vy == 0.0):
+            if vx == 0.0 and vy == 0.0:
                 break
         if supported:
             if dy > 0:
@@ -447,13 +486,7 @@ class CoinRunEngine:
         rb, rt = self._pg_corner_rows(ny)
         blocked = wall[rb + cl] or wall[rb + cr] or wall[rt + cl] or wall[rt + cr]
         if blocked:
-            if dy > 0.0:
-                slot[0] = ny + PG_RY
-                slot[0] = math.floor(slot[0]) - PG_RY
-            else:
-                slot[0] = ny - PG_RY
-                slot[0] = math.ceil(slot[0]) + PG_RY
-            ny = slot[0]
+            ny, _ = _pg_flush(y, ny, dy > 0.0, PG_RY, self._pg_corner_rows, (rb, rt))
         if self._has_crates:
             ny, pushed = self._pg_crates(x, ny, vy, ady, last_y, depth)
             if pushed:
@@ -476,37 +509,26 @@ class CoinRunEngine:
         self.on_crate = False
         if not support and ady > 0:
             ady = 0  # no jump in the air
-        # -- CoinRun::update_agent_velocity
-        if support:
-            slot[0] = PG_GROUND_KEEP * vx
-            if dx:
-                slot[0] = slot[0] + PG_GROUND_ACCEL * dx
-            vx = slot[0]
-            if -PG_GROUND_ACCEL < vx < PG_GROUND_ACCEL:
-                vx = 0.0
-            if ady > 0:
-                vy = MAX_JUMP
-                if self.jump_noise is not None:
-                    vx, vy = self._noisy_jump(vx)
-            else:
-                if ady < 0:
-                    slot[0] = vy + ady * 0.2
-                    vy = slot[0]
-                slot[0] = vy - GRAVITY
-                vy = slot[0]
+        # -- CoinRun::update_agent_velocity: vx mixes towards dx at the ground's or the air's rate and is
+        # zeroed below one step of it; a jump (only ever supported: see above) or gravity for vy
+        keep, accel = (PG_GROUND_KEEP, PG_GROUND_ACCEL) if support else (PG_AIR_KEEP, PG_AIR_ACCEL)
+        slot[0] = keep * vx
+        if dx:
+            slot[0] = slot[0] + accel * dx
+        vx = slot[0]
+        if -accel < vx < accel:
+            vx = 0.0
+        if ady > 0:
+            vy = MAX_JUMP
+            if self.jump_noise is not None:
+                vx, vy = self._noisy_jump(vx)
         else:
-            slot[0] = PG_AIR_KEEP * vx
-            if dx:
-                slot[0] = slot[0] + PG_AIR_ACCEL * dx
-            vx = slot[0]
-            if -PG_AIR_ACCEL < vx < PG_AIR_ACCEL:
-                vx = 0.0
+            if ady < 0 and support:  # down on support pushes down; in the air it does nothing
+                slot[0] = vy + ady * 0.2
+                vy = slot[0]
             slot[0] = vy - GRAVITY
             vy = slot[0]
-        if vy > MAX_JUMP:
-            vy = MAX_JUMP
-        elif vy < -MAX_JUMP:
-            vy = -MAX_JUMP
+        vy = MAX_JUMP if vy > MAX_JUMP else (-MAX_JUMP if vy < -MAX_JUMP else vy)
         # -- BasicAbstractGame::basic_step_object: n = max(4, int(4 |v|)) sub-steps of 1/n of the velocity
         sq = vx * vx + vy * vy
         if sq < 1.5:
@@ -541,7 +563,8 @@ class CoinRunEngine:
         slot[0] = y + PG_RY98
         rt = (int(slot[0]) + PAD) * stride + PAD
         free_x = free_y = 0
-        for _ in range(n):
+        for k in range(n):
+            x0, y0, vy0, sy0 = x, y, vy, sy
             hit_x = hit_y = False
             for axis in axes:
                 if axis == 0 and sx != 0.0:
@@ -553,19 +576,10 @@ class CoinRunEngine:
                     slot[0] = nx + PG_RX98
                     ncr = int(slot[0])
                     if wall[rb + ncl] or wall[rb + ncr] or wall[rt + ncl] or wall[rt + ncr]:
-                        if sx > 0.0:
-                            slot[0] = nx + HALF
-                            slot[0] = math.floor(slot[0]) - HALF
-                        else:
-                            slot[0] = nx - HALF
-                            slot[0] = math.ceil(slot[0]) + HALF
-                        nx = slot[0]
-                        if nx != x:
-                            cl, cr = self._pg_corner_cols(nx)
+                        x, (cl, cr) = _pg_flush(x, nx, sx > 0.0, PG_RX, self._pg_corner_cols, (cl, cr))
                         hit_x = True
                     else:
-                        cl, cr = ncl, ncr
-                    x = nx
+                        x, cl, cr = nx, ncl, ncr
                     continue
                 # vertical sub-step (the x sub-step of a zero vx counts as one, as in procgen)
                 d = sy if axis == 1 else 0.0
@@ -578,21 +592,11 @@ class CoinRunEngine:
                     nrt = (int(slot[0]) + PAD) * stride + PAD
                 else:
                     ny, nrb, nrt = y, rb, rt
-                if wall[nrb + cl] or wall[nrb + cr] or wall[nrt + cl] or wall[nrt + cr]:
-                    if d > 0.0:
-                        slot[0] = ny + PG_RY
-                        slot[0] = math.floor(slot[0]) - PG_RY
-                    else:
-                        slot[0] = ny - PG_RY
-                        slot[0] = math.ceil(slot[0]) + PG_RY
-                    ny = slot[0]
-                    if ny != y:
-                        rb, rt = self._pg_corner_rows(ny)
-                    blocked = True
+                blocked = wall[nrb + cl] or wall[nrb + cr] or wall[nrt + cl] or wall[nrt + cr]
+                if blocked:
+                    y, (rb, rt) = _pg_flush(y, ny, d > 0.0, PG_RY, self._pg_corner_rows, (rb, rt))
                 else:
-                    rb, rt = nrb, nrt
-                    blocked = False
-                y = ny
+                    y, rb, rt = ny, nrb, nrt
                 if (
                     crate_near is not None
                     and vy < 0.0
@@ -611,11 +615,15 @@ class CoinRunEngine:
                         hit_x = True
                     else:
                         hit_y = True
+            # A sub-step that moved nothing (standing, pressed against a wall) leaves the next ones the same
+            # state to start from, so they repeat it exactly: count them with it and stop.
+            still = x == x0 and y == y0 and vy == vy0 and sy == sy0
+            times = n - k if still else 1
             if not hit_x:
-                free_x += 1
+                free_x += times
             if not hit_y:
-                free_y += 1
-            if hit_x and hit_y:
+                free_y += times
+            if still or (hit_x and hit_y):
                 break
         if free_x != n:
             slot[0] = vx * _PG_FRAC[n][free_x]
@@ -627,6 +635,8 @@ class CoinRunEngine:
         self.spring = 0.0
         self.supported = bool(support)
         # -- BasicAbstractGame::check_grid_collisions: the box shrunk by 0.001 touches coins and lava
+        if not self._special_near[(int(y) + PAD) * stride + int(x) + PAD]:
+            return
         slot[0] = x - PG_TOUCH_RX
         c0 = int(slot[0])
         slot[0] = x + PG_TOUCH_RX
