@@ -1,4 +1,5 @@
-"""How narrow CoinRun's shortest routes are: the yardstick for issue 5's "<= 7 decisions" targets.
+"""How narrow CoinRun's shortest routes are: the yardstick for the "<= 7 decisions" targets of
+``bench_lcs_tasks.py``.
 
     python benchmarks/bench_coinrun_routes.py                  # both parts, 10 seeds
     python benchmarks/bench_coinrun_routes.py --seeds 5 --problems 100
@@ -38,7 +39,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from bench_lcs_tasks import (  # the same presets and greedy scoring as the issue-5 tasks
+from bench_lcs_tasks import (  # the same presets and greedy scoring as its tasks
     MOXCS_PRESETS,
     XCS_PRESETS,
     coin_decisions,
@@ -48,6 +49,7 @@ from bench_lcs_tasks import (  # the same presets and greedy scoring as the issu
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, XCS, QLearning, QLearningConfig
 from mo_lcs_envs.envs.coinrun import engine as eng
+from mo_lcs_envs.envs.coinrun.search import decide
 
 LEVELS = ("Env1", "Env5")
 MAX_DECISIONS = 7
@@ -66,7 +68,8 @@ def route_counts(level: str, extra: int = 1) -> list[tuple[int, int, int, int]]:
     states at depth d, distinct neighbors codes among all states up to depth d)``.
 
     Not ``env.search``: that keeps one shortest path per outcome and merges states across depths, while
-    counting sequences needs every path, layer by layer."""
+    counting sequences needs every path, layer by layer (each decision run by ``search.decide``, as
+    ``env.step`` runs it)."""
     u = gym.make(f"CoinRun-{level}-v0").unwrapped
     u.reset(seed=0)
     engine = u.engine
@@ -80,8 +83,8 @@ def route_counts(level: str, extra: int = 1) -> list[tuple[int, int, int, int]]:
         for state, paths in layer.values():
             for action in range(eng.N_ACTIONS):
                 engine.set_state(state)
-                collected, done, _ = u._decide(action)  # one decision, as env.step runs it
-                if done:
+                collected, _ = decide(engine, action, u.sub_actions, sum(u.sub_actions))  # as env.step
+                if engine.done:
                     wins += paths if collected and not engine.dead else 0
                     continue
                 key = engine.key()
@@ -119,7 +122,7 @@ class HiddenBits(gym.ObservationWrapper):
 
     def observation(self, observation: Any) -> np.ndarray:
         e = self.env.unwrapped.engine
-        qx, qy = int((e.x + 0.5) % 1 * 4), int((e.y + 0.5) % 1 * 4)  # quarter within the rounded cell
+        qx, qy = int(e.x % 1 * 4), int(e.y % 1 * 4)  # quarter within the cell (thesis §5.3.1, floored)
         bits = (
             e.vx > 0.05,
             e.vx < -0.05,

@@ -110,7 +110,10 @@ def number(value: float) -> str:
     return f"{value:.6g}"
 
 
-def vector(values: Iterable[float]) -> str:
+def vector(values: Iterable[float] | np.ndarray) -> str:
+    """``[a, b]`` for a vector, the number alone for a scalar (a shape-``()`` reward space's bound)."""
+    if isinstance(values, np.ndarray) and values.ndim == 0:
+        return number(values)
     return "[" + ", ".join(number(v) for v in values) + "]"
 
 
@@ -168,7 +171,7 @@ def front_fingerprint(unwrapped: Any) -> str:
     """A hash of everything a stored CoinRun front depends on besides the engine's code."""
     facts = {
         "class": type(unwrapped).__name__,
-        "task": unwrapped.task,
+        "task": unwrapped.task.name,
         "coin_values": sorted(getattr(unwrapped, "coin_values", {}).items()),
         "layout": list(unwrapped.layout),
         "goal": unwrapped.goal,

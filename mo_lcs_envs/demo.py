@@ -52,6 +52,9 @@ def number(value: float) -> str:
 
 
 def vector(values: Sequence[float] | np.ndarray) -> str:
+    """``[a, b]`` for a vector, the number alone for a scalar (a shape-``()`` reward space's bound)."""
+    if isinstance(values, np.ndarray) and values.ndim == 0:
+        return number(values)
     return "[" + ", ".join(number(v) for v in values) + "]"
 
 

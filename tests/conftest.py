@@ -12,16 +12,16 @@ import gymnasium as gym
 import pytest
 
 import mo_lcs_envs
-from mo_lcs_envs.envs.coinrun import env as coinrun_env
+from mo_lcs_envs.envs.coinrun import clear_front_cache
 
 
 @pytest.fixture(autouse=True)
 def _fresh_coinrun_fronts():
-    """Every test starts without the process's CoinRun fronts (``coinrun.env._FRONT_CACHES``): a test
-    that counts searches, or stubs one out, must not see or leave another test's answers."""
-    coinrun_env._FRONT_CACHES.clear()
+    """Every test starts without the process's memoised CoinRun fronts: a test that counts searches, or
+    stubs one out, must not see or leave another test's answers."""
+    clear_front_cache()
     yield
-    coinrun_env._FRONT_CACHES.clear()
+    clear_front_cache()
 
 
 def package_ids() -> list[str]:

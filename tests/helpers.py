@@ -151,14 +151,18 @@ def _coinrun_starts(base) -> list[tuple[int, int]]:
 
 
 def count_front_searches(monkeypatch: Any, env: Any) -> list:
-    """Patch ``type(env)._pareto_front`` (the search behind ``pareto_front``) to record each call; the
-    list returned grows by one per search."""
+    """Patch the search behind CoinRun's ``pareto_front`` (``coinrun.search._front``, which its memo
+    calls on a miss) to record each call; the list returned grows by one per search. ``env`` is the
+    CoinRun env whose fronts the caller asks for (every CoinRun env shares the one search)."""
+    from mo_lcs_envs.envs.coinrun import search as coinrun_search
+
+    assert hasattr(env, "dynamics"), f"{type(env).__name__} is not a CoinRun env"
     calls: list = []
-    search = type(env)._pareto_front
+    front = coinrun_search._front
 
-    def counting(self, *args, **kwargs):
+    def counting(*args, **kwargs):
         calls.append(args)
-        return search(self, *args, **kwargs)
+        return front(*args, **kwargs)
 
-    monkeypatch.setattr(type(env), "_pareto_front", counting)
+    monkeypatch.setattr(coinrun_search, "_front", counting)
     return calls

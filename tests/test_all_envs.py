@@ -16,7 +16,7 @@ from helpers import assert_doc_sections, doc_section, scripted_episodes
 VECTOR_REWARD_WARNING = "The reward returned by `step()` must be a float"
 
 
-# SPEC §1: the single-objective CoinRun ids return a Python float reward.
+# SPEC §1: the single-objective CoinRun ids return a Python float reward, inside a shape-() reward_space.
 SCALAR_REWARD_IDS = {"CoinRun-Env1-v0", "CoinRun-Env5-v0"}
 
 
@@ -24,8 +24,8 @@ def assert_reward(env: gym.Env, reward) -> None:
     space = env.unwrapped.reward_space
     if env.spec is not None and env.spec.id in SCALAR_REWARD_IDS:
         assert type(reward) is float, type(reward)
-        assert space.shape == (1,) and env.unwrapped.reward_dim == 1
-        assert space.contains(np.array([reward], dtype=np.float32)), f"{reward} outside {space}"
+        assert space.shape == () and env.unwrapped.reward_dim == 1
+        assert space.contains(np.asarray(reward, dtype=np.float32)), f"{reward} outside {space}"
         return
     assert isinstance(reward, np.ndarray), type(reward)
     assert reward.dtype == np.float32, reward.dtype
@@ -166,7 +166,7 @@ def test_docstring_sections(env_id):
 def test_reward_space_bounds_are_float32(env_id):
     env = gym.make(env_id).unwrapped
     assert env.reward_space.dtype == np.float32
-    assert env.reward_dim == env.reward_space.shape[0]
+    assert env.reward_dim == int(np.prod(env.reward_space.shape))  # 1 for a scalar id's shape-() space
     assert np.all(env.reward_space.low <= env.reward_space.high)
 
 

@@ -1,4 +1,5 @@
-"""CoinRun engine fidelity (SPEC §3), written from SPEC's description of the 2018 engine, with hand traces."""
+"""CoinRun engine fidelity, written from the description of the 2018 engine in docs/coinrun.md, with hand
+traces."""
 
 from __future__ import annotations
 
@@ -262,12 +263,11 @@ def test_action_bias_has_no_front():
 def test_pareto_front_is_searched_once_per_env(monkeypatch):
     env = gym.make("MOCoinRunStepVsReward-Env5-v0").unwrapped
     first = env.pareto_front(0.9)
-    calls = []
-    monkeypatch.setattr(env, "search", lambda *a, **k: calls.append(a) or {})
+    calls = count_front_searches(monkeypatch, env)
     again = env.pareto_front(0.9)
     np.testing.assert_array_equal(again, first)
-    assert calls == []  # answered from the cache
-    again[0, 0] = -1.0  # a copy: the caller cannot corrupt the cache
+    assert calls == []  # answered from the memo
+    again[0, 0] = -1.0  # a copy: the caller cannot corrupt the memo
     np.testing.assert_array_equal(env.pareto_front(0.9), first)
     env.pareto_front(1.0)
     assert len(calls) == 1  # another gamma is another search

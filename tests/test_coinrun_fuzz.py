@@ -37,8 +37,8 @@ def test_any_action_sequence_stays_inside_and_rewards_in_bounds(env_id, physics,
     for action in actions:
         obs, reward, terminated, truncated, info = env.step(action)
         assert env.observation_space.contains(obs)
-        r = np.atleast_1d(np.asarray(reward, dtype=np.float32))
-        assert base.reward_space.contains(r), (reward, base.reward_space)
+        # a float for the scalar ids (a shape-() reward_space), a float32 vector for the others
+        assert base.reward_space.contains(np.asarray(reward, dtype=np.float32)), (reward, base.reward_space)
         x, y, vx, vy = info["agent_state"]
         assert all(math.isfinite(v) for v in (x, y, vx, vy))
         assert 0.0 <= x <= base.n_cols and 0.0 <= y <= base.n_rows
