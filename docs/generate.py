@@ -12,8 +12,7 @@ compared by their pixels, not their bytes, so a different zlib build in Pillow d
 Only the package, the standard library, numpy and gymnasium are imported (Pillow through ``save_png``).
 
 CoinRun fronts. ``env.unwrapped.pareto_front(1.0)`` searches the whole time limit with its default state
-budget, which takes about a minute for each Jump Block id and minutes (ending in ``SearchBudgetExceeded``)
-for Multi-Coin Env1. So the answers are stored in ``docs/envs/coinrun_fronts.json`` (committed, like the
+budget, which takes about a minute for each Jump Block id. So the answers are stored in ``docs/envs/coinrun_fronts.json`` (committed, like the
 pages), each with a fingerprint of what decides it (class, task, coin values, level, goal, start,
 ``sub_actions``, engine-step and decision limits, physics, jump noise, budget, gamma). A plain run searches
 only the ids whose fingerprint changed or that have no entry; ``--check`` never searches (it stays fast)

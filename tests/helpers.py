@@ -111,15 +111,9 @@ def scripted_episodes(env: gym.Env) -> Iterator[ScriptedEpisode]:
         for seed in range(3):
             yield ScriptedEpisode(f"pump seed {seed}", None, pump, at_goal, seed)
     elif hasattr(base, "shortest_decisions"):  # CoinRun: the shortest decision sequence to a coin
-        # From the level start; if no coin is within reach there (Multi-Coin Env1's goal lies under a
-        # ceiling that the 4+5 sub-actions cannot pass), from the free cell nearest the goal that reaches it.
-        found, options = {}, None
-        for start in _coinrun_starts(base):
-            found = base.search(start, horizon=SCRIPT_HORIZON, stop=_coin_reached)
-            if any("dead" not in outcome for outcome in found):
-                options = None if start == base.start else {"start": start}
-                break
-        assert any("dead" not in outcome for outcome in found), "no coin reachable"
+        # from the level start: every id's episode-ending coin is within reach of its decisions there
+        found = base.search(horizon=SCRIPT_HORIZON, stop=_coin_reached)
+        assert any("dead" not in outcome for outcome in found), "no coin reachable from the start"
         for outcome, path in sorted(found.items()):
             if "dead" in outcome:
                 continue
@@ -128,9 +122,7 @@ def scripted_episodes(env: gym.Env) -> Iterator[ScriptedEpisode]:
                 assert info["coins_collected"] == len(outcome) >= 1
                 assert env.unwrapped.engine.done and not env.unwrapped.engine.dead
 
-            yield ScriptedEpisode(
-                f"to coins {outcome}", options, lambda obs, info, t, path=path: path[t], coin
-            )
+            yield ScriptedEpisode(f"to coins {outcome}", None, lambda obs, info, t, path=path: path[t], coin)
     else:  # a new family must bring its scripted episodes with it
         raise NotImplementedError(f"no scripted goal-reaching episode for {type(base).__name__}")
 
@@ -140,14 +132,6 @@ def _coin_reached(found: dict) -> bool:
 
 
 SCRIPT_HORIZON = 10
-
-
-def _coinrun_starts(base) -> list[tuple[int, int]]:
-    """The level start, then the free cells ordered by distance to the episode-ending coin(s)."""
-    targets = [base.goal] if base.goal is not None else list(base.coin_cells)
-    free = [(r, c) for r, line in enumerate(base.layout) for c, ch in enumerate(line) if ch == "."]
-    free.sort(key=lambda cell: min(abs(cell[0] - t[0]) + abs(cell[1] - t[1]) for t in targets))
-    return [base.start, *free[:20]]
 
 
 def count_front_searches(monkeypatch: Any, env: Any) -> list:

@@ -223,22 +223,42 @@ def test_multi_coin_env5_front():
     assert front.tolist() == [[3.0, -8.0], [4.0, -10.0], [5.0, -12.0]]
 
 
-def test_multi_coin_env1_goal_needs_raw_steps():
-    """Multi-Coin Env1: the goal platform (row 6) sits one cell below the ceiling (row 5), so it is reached
-    only by a jump that leaves the ground moving right; a decision charges its jump while holding it, and
-    a charging agent does not walk, so every decision's jump is vertical. Raw engine steps reach the goal:
-    right x 7, right-jump x 2, then right."""
-    raw = gym.make("MOCoinRunMultiCoin-Env1-v0", sub_actions=(1, 0))
-    raw.reset(seed=0)
-    actions = [1] * 7 + [4] * 2 + [1] * 13
-    for action in actions:
-        _, _, terminated, truncated, info = raw.step(action)
-        assert not truncated
-    assert terminated and not raw.unwrapped.engine.dead and info["engine_steps"] == len(actions) == 22
-    assert info["cell"][0] == 6  # on the goal platform, touching the goal coin (6, 9)
-    decisions = gym.make("MOCoinRunMultiCoin-Env1-v0").unwrapped
-    assert decisions.sub_actions == (4, 5)
-    assert not [o for o in decisions.search(horizon=12) if "dead" not in o]  # none within 12 decisions
+# Multi-Coin Env1 (Fig 5.51 with the ceiling cell (5, 4) a crate): the three routes of its front, as
+# decisions. Up through the crate and along the ceiling: coins (4, 4), (4, 7) and the goal (6, 9).
+UP_AND_ALONG = [eng.RIGHT, eng.RIGHT, eng.JUMP, eng.NOTHING, eng.RIGHT, eng.RIGHT, eng.RIGHT]
+# first a jump at the start for coin (7, 1)
+FIRST_7_1 = [eng.JUMP, eng.NOTHING, *UP_AND_ALONG]
+# and on the ceiling a walk left to coin (4, 1) and back
+ALL_FIVE = [*FIRST_7_1[:5], eng.LEFT, eng.LEFT, *[eng.RIGHT] * 4, eng.NOTHING]
+
+
+def test_multi_coin_env1_front_trades_coins_against_decisions():
+    """Every coin is reachable with the default decisions, and the front has Fig 5.53's three points."""
+    env = gym.make("MOCoinRunMultiCoin-Env1-v0").unwrapped
+    assert env.sub_actions == (4, 5) and env.layout[5] == "ASSS%SSS..A"
+    assert env.pareto_front(1.0).tolist() == [[3.0, -7.0], [4.0, -9.0], [5.0, -12.0]]
+
+
+@pytest.mark.parametrize(
+    ("actions", "coins"),
+    [
+        (UP_AND_ALONG, {(4, 4), (4, 7), (6, 9)}),
+        (FIRST_7_1, {(7, 1), (4, 4), (4, 7), (6, 9)}),
+        (ALL_FIVE, {(7, 1), (4, 1), (4, 4), (4, 7), (6, 9)}),
+    ],
+)
+def test_a_scripted_decision_sequence_reaches_each_multi_coin_env1_front_point(actions, coins):
+    env = gym.make("MOCoinRunMultiCoin-Env1-v0")
+    env.reset(seed=0)
+    total = np.zeros(2)
+    for t, action in enumerate(actions):
+        _, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        assert not truncated and terminated == (t == len(actions) - 1)
+    left = {(r, c) for r, c, _ in env.unwrapped.engine.coins_left()}
+    assert info["coins_collected"] == len(coins) and left == set(env.unwrapped.coin_cells) - coins
+    assert total.tolist() in env.unwrapped.pareto_front(1.0).tolist()
+    assert total.tolist() == [len(coins), -len(actions)]
 
 
 def test_search_refuses_to_answer_over_budget():

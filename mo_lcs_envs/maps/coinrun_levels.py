@@ -1,4 +1,4 @@
-"""CoinRun levels of thesis chapter 5 as plain data, in the 2018 engine's character codes (SPEC §3).
+"""CoinRun levels of thesis chapter 5 as plain data, in the 2018 engine's character codes.
 
 Rows are drawn top-first; each level carries the 4 rows of sky that the thesis figures crop (Fig 5.20
 shows them). Outside a level reads as wall. Codes: ``.`` sky, ``A`` wall, ``S`` wall surface, ``a``/``b``
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 Cell = tuple[int, int]
 
-# The de-aliasing markers of thesis §5.3.2 (Figs 5.8-5.9), SPEC §3: the same cells in Env1 and Env5.
+# The de-aliasing markers of thesis §5.3.2 (Figs 5.8-5.9): the same cells in Env1 and Env5.
 ENV_MARKERS: tuple[tuple[Cell, str], ...] = (
     ((6, 4), "T"),
     ((6, 6), "N"),
@@ -97,10 +97,14 @@ JUMP_LEFT_ENV5: tuple[str, ...] = (
     "ASSSSSSSSAAAAAA",
 )
 
+# Fig 5.51 with the ceiling cell (5, 4) a crate: as drawn, a decision's jump from rest rises straight up
+# and the ceiling one cell above the goal platform keeps the agent from ever getting onto it; through
+# the crate (a one-way platform) it jumps onto the ceiling, walks along it and drops through the gap
+# onto the platform (docs/coinrun.md, "Multi-Coin Env1", gives the changes tried).
 MULTI_COIN_ENV1: tuple[str, ...] = (
     *SKY11,
     "A1..1..1..A",
-    "ASSSSSSS..A",
+    "ASSS%SSS..A",
     "A.....%..1A",
     "A1...SSSSSA",
     "A....AAAAAA",
@@ -140,6 +144,8 @@ LEVELS: dict[str, CoinRunLevel] = {
     "jump_block7": CoinRunLevel(JUMP_BLOCK7, (9, 1), "thesis Fig 5.59 (§5.8.3)"),
     "jump_left_env1": CoinRunLevel(JUMP_LEFT_ENV1, (10, 1), "thesis Fig 5.60 (§5.8.3)"),
     "jump_left_env5": CoinRunLevel(JUMP_LEFT_ENV5, (9, 1), "thesis Fig 5.61 (§5.8.3)"),
-    "multi_coin_env1": CoinRunLevel(MULTI_COIN_ENV1, (9, 1), "thesis Fig 5.51 (§5.8.1)", goal=(6, 9)),
+    "multi_coin_env1": CoinRunLevel(
+        MULTI_COIN_ENV1, (9, 1), "thesis Fig 5.51 (§5.8.1), ceiling cell (5, 4) a crate", goal=(6, 9)
+    ),
     "multi_coin_env5": CoinRunLevel(MULTI_COIN_ENV5, (9, 1), "thesis Fig 5.52 (§5.8.1)", goal=(8, 9)),
 }

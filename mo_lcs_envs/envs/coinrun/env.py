@@ -492,9 +492,28 @@ class MOCoinRun(CoinRunBase):
     | `MOCoinRunStepVsReward-Env1-v0`, `-Env5-v0` | `step_vs_reward` (§5.6.2) | Env1 / Env5 + coin `2` at (4, 1) | `[coin value (2 = 30, 1 = 60), -1 per decision]` |
     | `MOCoinRunJumpBlock-Block4-v0`, `-Block7-v0` | `step_vs_reward` (§5.8.3) | Jump Block, Figs 5.58-5.59 | as Step vs Reward |
     | `MOCoinRunJumpLeft-Env1-v0`, `-Env5-v0` | `step_vs_reward` (§5.8.3) | Jump Left, Figs 5.60-5.61 | values swapped (`2` = 60, `1` = 30) |
-    | `MOCoinRunMultiCoin-Env1-v0`, `-Env5-v0` | `multi_coin` (§5.8.1) | Multi-Coin, Figs 5.51-5.52 | `[coins collected, -1 per decision]` |
+    | `MOCoinRunMultiCoin-Env1-v0`, `-Env5-v0` | `multi_coin` (§5.8.1) | Multi-Coin, Figs 5.51-5.52 (Env1 with one ceiling cell a crate, below) | `[coins collected, -1 per decision]` |
 
     Train/test pairs for generalisation are `mo_lcs_envs.GENERALIZATION_PAIRS`.
+
+    Multi-Coin Env1 is Fig 5.51 with the ceiling cell `(5, 4)` a crate. As drawn, its goal coin cannot
+    be won with decisions: the ceiling (row 5) sits one cell above the goal platform (row 7), a
+    decision's jump from rest rises straight up, and so the agent never gets from the ground onto the
+    platform. A crate is a one-way platform: a jump from the last ground cell before the platform rises
+    through it and lands on the ceiling, along which the agent walks right and drops through the gap
+    (columns 8-9) onto the goal platform. Fig 5.51 is a sketch of future work the thesis never ran; this
+    is the smallest change found (one cell) after which every coin is reachable and the front trades
+    coins against decisions as Fig 5.53 draws (`docs/coinrun.md` lists the changes tried):
+    ```
+    A.........A   rows 0-3 are sky like this one
+    A1..1..1..A   row 4
+    ASSS%SSS..A   row 5: the ceiling, (5, 4) a crate
+    A.....%..1A   row 6: the goal coin (6, 9)
+    A1...SSSSSA   row 7
+    A....AAAAAA
+    A....AAAAAA   row 9: the start (9, 1)
+    ASSSSAAAAAA
+    ```
 
     ## Observation Space
     As `CoinRun`: `obs_mode="neighbors"` (default) reads the 8 chars around the agent's cell (the
@@ -541,11 +560,9 @@ class MOCoinRun(CoinRunBase):
     `env.unwrapped.pareto_front(gamma)` searches decision sequences breadth-first from the start (exact
     float32 states deduplicated) within the time limit. Step vs Reward: coin 2 in 1 decision (30) and
     coin 1 in 7 (Env1) or 6 (Env5) decisions (60), the thesis' two points (Fig 5.50). Jump Block: 30 in
-    1 and 60 in 14; Jump Left: 30 in 8 and 60 in 11. Multi-Coin Env5 (gamma 1): 3, 4 and 5 coins in 8,
-    10 and 12 decisions. Multi-Coin Env1's goal coin is not reachable with decisions (no sequence of up
-    to 12 decisions, and the physics says none at all: see `docs/coinrun.md`), only with raw steps
-    (`sub_actions=(1, 0)`, 22 steps). The Action Bias front is not computed (it grows with the time
-    limit: every extra right-jump decision adds 150). A search that would visit
+    1 and 60 in 14; Jump Left: 30 in 8 and 60 in 11. Multi-Coin (gamma 1): Env1 3, 4 and 5 coins in 7,
+    9 and 12 decisions; Env5 3, 4 and 5 coins in 8, 10 and 12. The Action Bias front is not computed
+    (it grows with the time limit: every extra right-jump decision adds 150). A search that would visit
     more than `max_states` (default 1,000,000) states raises `SearchBudgetExceeded` (a `RuntimeError`)
     instead of answering incompletely.
 
