@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from agents import _loading as loading
 from agents._checks import check_weights, first_failure, preference
 from agents._pareto import non_dominated
 from agents.config import SELECTIONS, integer_field, real_field
@@ -313,6 +314,34 @@ class ParetoXCS(VectorLCSAgent):
             "set_vectors": np.concatenate(vecs) if vecs else np.zeros((0, k)),
             "seen_uid": np.array([self.core._seen_uid], dtype=np.int64),
         }
+
+    def _check_extra(self, arrays: dict[str, np.ndarray], uids: np.ndarray, next_uid: int) -> None:
+        """The side table must describe exactly the classifiers that had one when saved, each set's
+        vectors must be where its size says, and every index within its history."""
+        seen = loading.array(arrays, "seen_uid", "int", (1,), low=1, high=next_uid)[0]
+        owner = loading.array(arrays, "owner", "int", (None,))
+        expected = np.sort(uids[uids < seen])
+        loading.require(
+            np.array_equal(np.sort(owner), expected),
+            "saved field 'owner' does not list each classifier with a history exactly once",
+        )
+        m = owner.size
+        set_uid = loading.array(arrays, "set_uid", "int", (None,))
+        s = set_uid.size
+        loading.require(bool(np.isin(set_uid, owner).all()), "saved field 'set_uid' names a classifier without a history")
+        size = loading.array(arrays, "set_size", "int", (s,), low=1)
+        loading.array(arrays, "set_err", "float", (s,), low=0.0)
+        loading.array(arrays, "set_cnt", "int", (s,), low=0)
+        loading.array(arrays, "set_vectors", "float", (int(size.sum()), self.reward_dim))
+        counts = {int(u): 0 for u in owner.tolist()}
+        for u in set_uid.tolist():
+            counts[u] += 1
+        limit = self.config.history_size
+        if limit is not None:
+            loading.require(max(counts.values(), default=0) <= limit, f"a saved history holds more than {limit} sets")
+        best = loading.array(arrays, "best", "int", (m,), low=-1)
+        held = np.array([counts[int(u)] for u in owner.tolist()], dtype=np.int64)
+        loading.require(bool((best < held).all()), "saved field 'best' points past a classifier's history")
 
     def _load_extra(self, arrays: dict[str, np.ndarray]) -> None:
         core, pop = self.core, self.core.pop

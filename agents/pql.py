@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from agents import _loading as loading
 from agents import _tabular as tab
 from agents._checks import (
     check_action_space,
@@ -488,38 +489,42 @@ class ParetoQLearning:
         meta, arrays = tab.load_npz(path, cls.__name__, VERSION)
         try:
             config = ParetoQLearningConfig(**meta["config"])
+            reward_dim = loading.number(meta, "reward_dim", 1)
+            loading.array(arrays, "rmean", "float", (None, None, reward_dim))  # the objectives saved
             agent = cls(
                 tab.space_from_spec(meta["observation_space"]),
                 tab.space_from_spec(meta["action_space"]),
-                reward_dim=int(meta["reward_dim"]),
+                reward_dim=reward_dim,
                 config=config,
                 seed=meta["seed"],
             )
-            observations = arrays["observations"]
+            observations = loading.observations(arrays, agent.observation_space)
             n = len(observations)
             a, d = agent.n_actions, agent.reward_dim
-            counts, rmean, nd, nd_len = arrays["counts"], arrays["rmean"], arrays["nd"], arrays["nd_len"]
-            if (
-                counts.shape != (n, a)
-                or rmean.shape != (n, a, d)
-                or nd.ndim != 4
-                or nd.shape[:2] != (n, a)
-                or nd.shape[3] != d
-                or nd_len.shape != (n, a)
-            ):
-                raise ValueError("the tables' shapes do not fit the spaces")
+            counts = loading.array(arrays, "counts", "int", (n, a), low=0)
+            rmean = loading.array(arrays, "rmean", "float", (n, a, d))
+            nd = loading.array(arrays, "nd", "float", (n, a, None, d))
+            capacity = nd.shape[2]
+            loading.require(capacity >= 1, "saved field 'nd' holds sets of capacity 0")
+            nd_len = loading.array(arrays, "nd_len", "int", (n, a), low=0, high=capacity)
+            reward_min = meta["reward_min"]
+            loading.require(
+                isinstance(reward_min, list) and len(reward_min) == d
+                and all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)) for v in reward_min),
+                f"saved value 'reward_min' must be {d} finite numbers or nulls, got {reward_min!r}",
+            )  # fmt: skip
             agent.states.restore(observations)
-            agent._allocate(max(n, _INITIAL_STATES), nd.shape[2])
+            agent._allocate(max(n, _INITIAL_STATES), capacity)
             agent.counts[:n] = counts
             agent.rmean[:n] = rmean
             agent.nd[:n] = nd
             agent.nd_len[:n] = nd_len
-            agent.t = int(meta["t"])
-            agent.episodes = int(meta["episodes"])
-            agent.longest_episode = int(meta["longest_episode"])
-            agent.reward_min = np.array([np.inf if v is None else v for v in meta["reward_min"]], dtype=float)
-            agent.rng.bit_generator.state = meta["rng"]
-        except (KeyError, TypeError, ValueError) as exc:
+            agent.t = loading.number(meta, "t", 0)
+            agent.episodes = loading.number(meta, "episodes", 0)
+            agent.longest_episode = loading.number(meta, "longest_episode", 0)
+            agent.reward_min = np.array([np.inf if v is None else v for v in reward_min], dtype=float)
+            loading.generator_state(agent.rng, meta["rng"])
+        except (KeyError, TypeError, ValueError, OverflowError) as exc:
             raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
         return agent
 

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from agents import _loading as loading
 from agents import _tabular as tab
 from agents._checks import (
     check_action_space,
@@ -262,16 +263,15 @@ class QLearning:
                 config=QLearningConfig(**meta["config"]),
                 seed=meta["seed"],
             )
-            observations, q = arrays["observations"], arrays["q"]
-            if q.shape != (len(observations), agent.n_actions):
-                raise ValueError("the Q table's shape does not fit the spaces")
+            observations = loading.observations(arrays, agent.observation_space)
+            q = loading.array(arrays, "q", "float", (len(observations), agent.n_actions))
             agent.states.restore(observations)
             agent.q = np.full((max(len(q), _INITIAL_STATES), agent.n_actions), float(agent.config.q_init))
             agent.q[: len(q)] = q
-            agent.t = int(meta["t"])
-            agent.episodes = int(meta["episodes"])
-            agent.rng.bit_generator.state = meta["rng"]
-        except (KeyError, TypeError, ValueError) as exc:
+            agent.t = loading.number(meta, "t", 0)
+            agent.episodes = loading.number(meta, "episodes", 0)
+            loading.generator_state(agent.rng, meta["rng"])
+        except (KeyError, TypeError, ValueError, OverflowError) as exc:
             raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
         return agent
 

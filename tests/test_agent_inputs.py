@@ -247,7 +247,7 @@ def test_a_population_array_of_the_wrong_shape_is_a_value_error(tmp_path):
         arrays = {name: data[name] for name in data.files}
     arrays["pop_p"] = arrays["pop_p"][:, :1]
     np.savez(tmp_path / "b.npz", **arrays)
-    with pytest.raises(ValueError, match=r"population array 'p'"):
+    with pytest.raises(ValueError, match=r"saved field 'pop_p' has shape \(1024, 1\), expected \(1024, 2\)"):
         MOXCS.load(tmp_path / "b.npz")
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from agents import _checks as checks
+from agents import _loading as loading
 from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
 from agents.history import History, after_problem
 from agents.lcs import backend
@@ -265,18 +266,58 @@ class LCSAgent:
         meta, arrays = load_npz(path, cls.__name__, VERSION)
         try:
             agent = cls._rebuild(meta)
+            agent._check_file(meta, arrays)  # every index, count and value, before any kernel runs
             core = agent.core
             core.pop.restore({name: arrays[f"pop_{name}"] for name in FIELDS}, meta["next_uid"])
             core.t = int(meta["t"])
-            core.lo, core.hi, core.z_star = arrays["lo"], arrays["hi"], arrays["z_star"]
-            core.weights, core.neighbours = arrays["weights"], arrays["neighbours"]
+            core.lo, core.hi, core.z_star = (np.array(arrays[n], dtype=np.float64) for n in ("lo", "hi", "z_star"))
             core.stream.buf[:] = arrays["uniforms"]
             core.stream.pos[:] = arrays["uniforms_used"]
-            agent.rng.bit_generator.state = meta["rng"]
+            loading.generator_state(agent.rng, meta["rng"])
             agent._load_extra({n[6:]: v for n, v in arrays.items() if n.startswith("extra_")})
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, OverflowError) as exc:
             raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
         return agent
+
+    def _check_file(self, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+        """Check a loaded file's population and state against this agent (built from the file's config
+        and spaces): dtypes, shapes, every index within its array, counts within the bound ``N``."""
+        core, pop = self.core, self.core.pop
+        t = loading.number(meta, "t", 0)
+        next_uid = loading.number(meta, "next_uid", 1)
+        rows = arrays.get("pop_num", np.zeros(0)).shape[0] if np.ndim(arrays.get("pop_num")) == 1 else -1
+        loading.require(1 <= rows <= pop.capacity_max, f"saved population has {rows} slots, not 1 to {pop.capacity_max}")
+        cond_kind = "int"
+        width = (rows, pop.cond_width)
+        for name in ("cond_a", "cond_b"):
+            field = loading.array(arrays, f"pop_{name}", cond_kind, width)
+            loading.require(field.dtype == pop.cond_dtype, f"saved field 'pop_{name}' has dtype {field.dtype}, expected {np.dtype(pop.cond_dtype)}")
+        num = loading.array(arrays, "pop_num", "int", (rows,), low=0, high=self.config.n)
+        loading.require(int(num.sum()) <= self.config.n, f"saved numerosities sum to {int(num.sum())}, above N = {self.config.n}")
+        live = num > 0
+        loading.array(arrays, "pop_action", "int", (rows,), low=0, below=core.n_actions)
+        loading.array(arrays, "pop_weight", "int", (rows,), low=0, below=core.n_weights)
+        loading.array(arrays, "pop_exp", "int", (rows,), low=0)
+        loading.array(arrays, "pop_ts", "int", (rows,), low=0, high=t)
+        loading.array(arrays, "pop_asz", "float", (rows,), low=0.0)
+        loading.array(arrays, "pop_p", "float", (rows, core.k))
+        loading.array(arrays, "pop_eps", "float", (rows, core.k), low=0.0)
+        loading.array(arrays, "pop_fit", "float", (rows, core.k), low=0.0)
+        uid = loading.array(arrays, "pop_uid", "int", (rows,), low=0, below=next_uid)
+        loading.require(bool((uid[live] > 0).all()) and not uid[~live].any(), "saved field 'pop_uid' has a zero uid on a classifier or a uid on a free slot")
+        loading.require(np.unique(uid[live]).size == int(live.sum()), "saved field 'pop_uid' repeats a uid")
+        core.rep.check_conditions(arrays["pop_cond_a"][live], arrays["pop_cond_b"][live])
+        for name in ("lo", "hi", "z_star"):  # +-inf until the first payoff of an objective is seen
+            loading.array(arrays, name, "float", (core.k,), infinite=True)
+        for name, own in (("weights", core.weights), ("neighbours", core.neighbours)):
+            saved = loading.array(arrays, name, "float" if name == "weights" else "int", own.shape)
+            loading.require(np.array_equal(saved, own), f"saved field {name!r} differs from the config's {name}")
+        loading.array(arrays, "uniforms", "float", core.stream.buf.shape, low=0.0, below=1.0)
+        loading.array(arrays, "uniforms_used", "int", (1,), low=0, high=core.stream.buf.shape[0])
+        self._check_extra({n[6:]: v for n, v in arrays.items() if n.startswith("extra_")}, uid[live], next_uid)
+
+    def _check_extra(self, arrays: dict[str, np.ndarray], uids: np.ndarray, next_uid: int) -> None:
+        """Check what :meth:`_save_extra` wrote (``uids``: the classifiers' uids); nothing here."""
 
     def _save_extra(self) -> dict[str, np.ndarray]:
         """Arrays a subclass saves besides the population (stored as ``extra_<name>``); none here."""
@@ -299,7 +340,7 @@ class LCSAgent:
             action_names=meta["action_names"] if meta["names_given"] else None,
             **kwargs,
         )
-        agent.action_names = tuple(meta["action_names"])
+        agent.action_names = action_names_of(agent.action_space, meta["action_names"])
         return agent
 
     def __repr__(self) -> str:

@@ -114,6 +114,15 @@ class Ternary:
         """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
         return (True, self.n_bits, _NO_BOUNDS, _NO_BOUNDS)
 
+    def check_conditions(self, a: np.ndarray, b: np.ndarray) -> None:
+        """A ``ValueError`` unless loaded conditions are ones this representation makes: no care bit
+        past the last attribute, and a value bit only where the care bit is set."""
+        unused = ~self.pack(np.ones(self.n_bits, dtype=np.int64))
+        if ((a & unused) != 0).any():
+            raise ValueError(f"saved conditions have care bits past the {self.n_bits} bits of the observation")
+        if ((b & ~a) != 0).any():
+            raise ValueError("saved conditions have value bits under don't-care ('#') positions")
+
     def text(self, a: np.ndarray, b: np.ndarray) -> str:
         """The condition as ``01#1...``, one char per bit in observation order."""
         return "".join("#" if g == HASH else str(int(g)) for g in self.genes(a, b))
@@ -165,6 +174,14 @@ class Interval:
     def kernel_rep(self) -> tuple[Any, ...]:
         """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
         return (False, self.n_genes, self.low, self.high)
+
+    def check_conditions(self, a: np.ndarray, b: np.ndarray) -> None:
+        """A ``ValueError`` unless every loaded interval lies in the space, lower bound first."""
+        if ((a < self.low) | (b > self.high) | (a > b)).any():
+            raise ValueError(
+                f"saved conditions have an interval outside the space (bounds {self.low.tolist()} to "
+                f"{self.high.tolist()}) or with its lower bound above its upper one"
+            )
 
     def genes(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.stack([a, b], axis=1).reshape(-1)
