@@ -160,13 +160,16 @@ def linear_epsilon(start: float, final: float, decay_steps: int, t: int) -> floa
 # ------------------------------------------------------------------------------------------ history
 # ------------------------------------------------------------------------------------------ configs
 def epsilon_rules(config: Any) -> list[tuple[str, bool]]:
-    """The range rules of the shared linear epsilon schedule (`epsilon`, `epsilon_final`, decay steps)."""
-    steps = config.epsilon_decay_steps
+    """The rules every tabular config shares: its bool fields, `gamma` and the linear epsilon schedule
+    (`epsilon`, `epsilon_final`, decay steps), each of the right type and in range."""
+    from agents.config import bool_rules, integer_field, real_field
+
     return [
-        ("gamma", 0.0 <= config.gamma <= 1.0),
-        ("epsilon", 0.0 <= config.epsilon <= 1.0),
-        ("epsilon_final", 0.0 <= config.epsilon_final <= 1.0),
-        ("epsilon_decay_steps", isinstance(steps, int) and steps >= 0),
+        *bool_rules(config),
+        ("gamma", real_field(config.gamma, 0.0, 1.0)),
+        ("epsilon", real_field(config.epsilon, 0.0, 1.0)),
+        ("epsilon_final", real_field(config.epsilon_final, 0.0, 1.0)),
+        ("epsilon_decay_steps", integer_field(config, "epsilon_decay_steps", 0)),
     ]
 
 

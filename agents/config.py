@@ -14,6 +14,8 @@ import numbers
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from agents._checks import first_failure
 
 SELECTIONS = ("roulette", "tournament")
@@ -27,7 +29,7 @@ def _values(value: Any) -> tuple[Any, ...]:
 
 
 def _is_number(value: Any) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_) and math.isfinite(value)
 
 
 def _check_initial_values(config: Any, per_objective: bool) -> None:
@@ -75,6 +77,20 @@ def integer_field(config: Any, name: str, low: int) -> bool:
     return True
 
 
+def bool_rules(config: Any) -> list[tuple[str, bool]]:
+    """One rule per field annotated ``bool``: the value must be a real bool (a numpy bool is stored back
+    as one). A string such as ``"False"`` is refused: it would be truthy."""
+    rules = []
+    for f in dataclasses.fields(config):
+        if f.type in ("bool", bool):
+            value = getattr(config, f.name)
+            ok = isinstance(value, bool | np.bool_)
+            if ok:
+                object.__setattr__(config, f.name, bool(value))
+            rules.append((f.name, ok))
+    return rules
+
+
 def real_field(value: Any, low: float, high: float = math.inf, *, open_low: bool = False) -> bool:
     """Whether ``value`` is a finite real in ``[low, high]`` (``(low, high]`` with ``open_low``); the type
     is tested first, so that ``"x"`` is refused rather than raising from the comparison."""
@@ -86,6 +102,7 @@ def _check(config: Any) -> None:
     out of range (``beta="x"`` is one, not a ``TypeError`` from a comparison)."""
     c = config
     first_failure(c, [
+        *bool_rules(c),
         ("n", integer_field(c, "n", 1)),
         ("beta", real_field(c.beta, 0.0, 1.0, open_low=True)),
         ("alpha", real_field(c.alpha, 0.0, 1.0, open_low=True)),

@@ -30,7 +30,7 @@ import numpy as np
 from agents import _loading as loading
 from agents._checks import check_weights, first_failure, preference
 from agents._pareto import non_dominated
-from agents.config import SELECTIONS, integer_field, real_field
+from agents.config import SELECTIONS, bool_rules, integer_field, real_field
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
@@ -118,6 +118,7 @@ class ParetoXCSConfig:
         except ValueError as error:  # name this class, not the core's view of it
             raise ValueError(str(error).replace("XCSConfig.", "ParetoXCSConfig.", 1)) from None
         first_failure(self, [
+            *bool_rules(self),  # its own fields, stored back as Python bools
             ("distance", self.distance in DISTANCES),
             ("selection", self.selection in ACTION_SELECTIONS),
             ("ga_selection", self.ga_selection in SELECTIONS),

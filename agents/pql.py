@@ -80,7 +80,7 @@ class ParetoQLearningConfig:
             [
                 *tab.epsilon_rules(self),
                 ("scoring", self.scoring in SCORINGS),
-                ("ref_point", self.ref_point is None or len(self.ref_point) >= 1),
+                ("ref_point", self.ref_point is None or (isinstance(self.ref_point, list | tuple) and len(self.ref_point) >= 1)),
             ],
         )
         if self.ref_point is not None:

@@ -26,12 +26,17 @@ from agents._checks import (
     first_failure,
 )
 from agents._tabular import jit
+from agents.config import real_field
 from agents.history import History, after_problem
 
 __all__ = ["QLearning", "QLearningConfig"]
 
 VERSION = 1
 _INITIAL_STATES = 64
+
+
+Q_INIT_BOUND = 1e15
+"""The largest ``|q_init|``: a float64 of that size still resolves a reward of 1."""
 
 
 @dataclass(frozen=True)
@@ -63,10 +68,11 @@ class QLearningConfig:
         first_failure(
             self,
             [
-                ("alpha", 0.0 < self.alpha <= 1.0),
+                ("alpha", real_field(self.alpha, 0.0, 1.0, open_low=True)),
                 *tab.epsilon_rules(self),
-                ("q_init", np.isfinite(self.q_init)),
-                ("weights", self.weights is None or len(self.weights) >= 1),
+                # beyond 1e15 a step reward of 1 is lost in float64 rounding: Q would never move
+                ("q_init", real_field(self.q_init, -Q_INIT_BOUND, Q_INIT_BOUND)),
+                ("weights", self.weights is None or (isinstance(self.weights, list | tuple) and len(self.weights) >= 1)),
             ],
         )
         if self.weights is not None:

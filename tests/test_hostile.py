@@ -20,7 +20,18 @@ import numpy as np
 import pytest
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
-from agents import MOXCS, XCS, ParetoQLearning, ParetoXCS, QLearning
+from agents import (
+    MOXCS,
+    XCS,
+    MOXCSConfig,
+    ParetoQLearning,
+    ParetoQLearningConfig,
+    ParetoXCS,
+    ParetoXCSConfig,
+    QLearning,
+    QLearningConfig,
+    XCSConfig,
+)
 from mo_lcs_envs._files import atomic_path, check_writable, write_atomically
 
 IS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
@@ -183,3 +194,50 @@ def test_every_agent_refuses_to_save_over_a_fifo(cls, tmp_path):
     with pytest.raises(ValueError, match="FIFO, not a regular file"):
         agent.save(path)
     assert stat.S_ISFIFO(os.lstat(path).st_mode)
+
+
+# ------------------------------------------------------------------------------ configs that cannot learn
+def test_a_population_bound_below_what_covering_needs_is_refused_at_once():
+    """``MOXCSConfig(n=40)`` on Maze4 (4 actions x 11 weights = 44 covering classifiers) hung learn():
+    covering and deletion undid each other in a compiled loop, past Ctrl-C."""
+    env = gym.make("MOMaze4-v0")
+    with pytest.raises(ValueError, match=r"MOXCSConfig.n = 40 is below the 44 classifiers covering needs"):
+        MOXCS(env.observation_space, env.action_space, reward_dim=2, config=MOXCSConfig(n=40))
+    with pytest.raises(ValueError, match=r"XCSConfig.n = 3 is below the 4"):
+        XCS(env.observation_space, env.action_space, config=XCSConfig(n=3))
+    with pytest.raises(ValueError, match=r"ParetoXCSConfig.n = 2 is below the 3"):
+        ParetoXCS(env.observation_space, env.action_space, reward_dim=2, config=ParetoXCSConfig(n=2, theta_mna=3))
+    agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=MOXCSConfig(n=44), seed=0)
+    assert len(agent.learn(env, 1).steps) == 1  # the smallest bound that works returns
+
+
+BOOL_CONFIGS = [MOXCSConfig, XCSConfig, ParetoXCSConfig, ParetoQLearningConfig, QLearningConfig]
+
+
+@pytest.mark.parametrize("config_class", BOOL_CONFIGS)
+def test_every_boolean_field_takes_only_a_bool(config_class):
+    import dataclasses
+
+    names = [f.name for f in dataclasses.fields(config_class) if f.type in ("bool", bool)]
+    assert names or config_class is QLearningConfig
+    for name in names:
+        for value in ("False", 0, 1, None, 0.0):
+            with pytest.raises(ValueError, match=rf"{config_class.__name__}\.{name} .*{value!r}"):
+                config_class(**{name: value})
+        assert getattr(config_class(**{name: np.bool_(False)}), name) is False
+
+
+@pytest.mark.parametrize(
+    ("config_class", "field", "value"),
+    [
+        (ParetoQLearningConfig, "gamma", True), (ParetoQLearningConfig, "gamma", "0.9"),
+        (ParetoQLearningConfig, "epsilon", "x"), (ParetoQLearningConfig, "epsilon_decay_steps", 2.5),
+        (ParetoQLearningConfig, "scoring", 3), (ParetoQLearningConfig, "ref_point", "ab"),
+        (QLearningConfig, "gamma", True), (QLearningConfig, "alpha", "0.1"), (QLearningConfig, "q_init", 1e30),
+        (QLearningConfig, "q_init", float("nan")), (QLearningConfig, "epsilon_final", None),
+        (QLearningConfig, "weights", "ab"),
+    ],
+)  # fmt: skip
+def test_tabular_configs_name_the_bad_field(config_class, field, value):
+    with pytest.raises(ValueError, match=rf"{config_class.__name__}\.{field} is out of range or of the wrong type"):
+        config_class(**{field: value})

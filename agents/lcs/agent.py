@@ -81,6 +81,15 @@ class LCSAgent:
             self.rng,
             **self._normalisation(),
         )
+        # Covering fills every weight's match set with theta_mna actions, deleting down to N after each
+        # new classifier: below that many, deletion undoes covering forever and learn() never returns.
+        needed = self.core.theta_mna * self.core.n_weights
+        if config.n < needed:
+            per = f" for each of the {self.core.n_weights} weights" if self.core.n_weights > 1 else ""
+            raise ValueError(
+                f"{type(config).__name__}.n = {config.n} is below the {needed} classifiers covering needs: "
+                f"{self.core.theta_mna} actions (theta_mna){per}"
+            )
         # The core counts actions from 0; the env's are ``start + index`` (a ``Discrete(n, start)``).
         self.core.action_start = self.action_start = int(action_space.start)
         backend.prepare(self)  # compiles the kernels in a helper process if numba's cache lacks them
