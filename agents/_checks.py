@@ -34,9 +34,14 @@ def check_weights(weights: Any, dim: int, name: str = "weights") -> np.ndarray:
 
 
 def preference(weights: Any, dim: int) -> np.ndarray:
-    """``check_weights(weights, dim)``, or equal weights when ``weights`` is None (what ``act(obs)``
-    serves without a preference)."""
-    return np.full(dim, 1.0 / dim) if weights is None else check_weights(weights, dim)
+    """``check_weights(weights, dim)`` scaled to sum to 1, or equal weights when ``weights`` is None
+    (what ``act(obs)`` serves without a preference). A linear or Tchebycheff choice does not depend on
+    the scale, but huge weights (``1e300``) would overflow the scores to ties."""
+    if weights is None:
+        return np.full(dim, 1.0 / dim)
+    w = check_weights(weights, dim)
+    w = w / w.max()  # first by the largest, so that the sum cannot overflow
+    return w / w.sum()
 
 
 def check_int(value: Any, name: str, minimum: int, error: type[Exception] = ValueError) -> int:

@@ -241,3 +241,52 @@ def test_every_boolean_field_takes_only_a_bool(config_class):
 def test_tabular_configs_name_the_bad_field(config_class, field, value):
     with pytest.raises(ValueError, match=rf"{config_class.__name__}\.{field} is out of range or of the wrong type"):
         config_class(**{field: value})
+
+
+# ------------------------------------------------------------------------------ small ones
+@pytest.mark.parametrize("cls", [MOXCS, ParetoXCS, ParetoQLearning])
+def test_huge_or_tiny_weights_pick_the_action_of_the_normalised_weights(cls):
+    """A linear preference does not depend on its scale; ``[1e300, 1e300]`` overflowed MOXCS's scores to
+    ties and picked another action."""
+    env = gym.make("MOMaze4-v0")
+    agent = cls(env.observation_space, env.action_space, reward_dim=2, seed=0)
+    agent.learn(env, 60)
+    for seed in range(25):
+        obs, _ = env.reset(seed=seed)
+        for w in ([0.1, 0.9], [0.5, 0.5], [0.9, 0.1], [1.0, 1.0]):
+            w = np.array(w)
+            chosen = agent.act(obs, w / w.sum())
+            assert agent.act(obs, w * 1e300) == chosen and agent.act(obs, w * 1e-300) == chosen
+
+
+@pytest.mark.parametrize("module", ["multi_maze_v0", "deep_sea_treasure_v0"])
+@pytest.mark.parametrize("form", ["parallel_env", "env"])
+def test_the_multi_agent_envs_refuse_unknown_reset_options(module, form):
+    import importlib
+
+    env = getattr(importlib.import_module(f"mo_lcs_envs.marl.{module}"), form)()
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) \['strat'\]"):
+        env.reset(seed=0, options={"strat": {}})
+    env.reset(seed=0, options={"options": 1})  # what PettingZoo's api tests pass: accepted, ignored
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{"low": -5.0}, {"high": 5.0}, {"low": 0.5, "high": 0.9}, {"low": -0.1, "high": -0.2},
+     {"low": float("nan")}, {"high": "0.1"}, {"low": True}],
+)  # fmt: skip
+def test_mountain_car_reset_bounds_must_be_positions_of_the_space(options):
+    env = gym.make("MOMountainCarZeroThrottle-v0")
+    with pytest.raises(ValueError, match="reset option"):
+        env.reset(seed=0, options=options)
+    obs, _ = env.reset(seed=0, options={"low": -1.2, "high": 0.6})  # the space's own ends are fine
+    assert env.observation_space.contains(obs)
+
+
+@pytest.mark.parametrize("env_id", sorted(mo_lcs_envs.ENV_IDS))
+def test_a_huge_action_is_an_invalid_action(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    for action in (10**30, -(10**30), 2**64, np.int64(2**62)):
+        with pytest.raises(gym.error.InvalidAction):
+            env.step(action)

@@ -171,10 +171,21 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Reset as Gymnasium's Mountain Car does (position uniform in [-0.6, -0.4], velocity 0; its
-        options ``low`` and ``high`` move those bounds)."""
-        check_reset_options(options, ("low", "high"))
+        options ``low`` and ``high`` move those bounds, which must be finite, ordered and inside the
+        observation space's positions)."""
+        options = check_reset_options(options, ("low", "high"))
+        bounds = [float(self.observation_space.low[0]), float(self.observation_space.high[0])]
+        low, high = options.get("low", -0.6), options.get("high", -0.4)
+        for name, value in (("low", low), ("high", high)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not bounds[0] <= value <= bounds[1]:
+                raise ValueError(
+                    f"reset option {name!r} must be a position in [{bounds[0]}, {bounds[1]}] (the observation "
+                    f"space), got {value!r}"
+                )
+        if low > high:
+            raise ValueError(f"reset options must have low <= high, got low={low!r}, high={high!r}")
         self._terminated = False
-        return super().reset(seed=seed, options=options)
+        return super().reset(seed=seed, options=options or None)
 
     def __getstate__(self) -> dict[str, Any]:
         """Keep the full episode state; drop the pygame objects, which cannot be pickled."""

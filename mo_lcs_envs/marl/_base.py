@@ -19,7 +19,7 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv
 
 from mo_lcs_envs.core.grid_world import COMPASS_MOVES, COMPASS_NAMES, GridWorld
-from mo_lcs_envs.core.validation import check_action, check_positive_int, check_render_mode
+from mo_lcs_envs.core.validation import check_action, check_positive_int, check_render_mode, check_reset_options
 
 Position = tuple[int, int]
 
@@ -218,9 +218,11 @@ class GridParallelEnv(ParallelEnv):
         return np.array([rc for s in self._states for rc in self.tables.cells[s]], dtype=np.int64)
 
     def _start_options(self, options: Mapping[str, Any] | None) -> dict[str, Position]:
-        """``options["start"]``: a dict agent -> (row, col). Other keys are ignored, unlike the single-agent
-        envs: PettingZoo's ``parallel_api_test`` resets with ``options={"options": 1}``."""
-        start = None if options is None else options.get("start")
+        """``options["start"]``: a dict agent -> (row, col). Any other key is a ``ValueError``, as in the
+        single-agent envs, except ``"options"``, which is ignored: PettingZoo's ``api_test`` and
+        ``parallel_api_test`` reset with ``options={"options": 1}``."""
+        options = check_reset_options(options, ("start", "options"))
+        start = options.get("start")
         if start is None:
             return {}
         if not isinstance(start, Mapping):
