@@ -109,6 +109,8 @@ ENV_IDS: tuple[str, ...] = tuple(row.id for row in ENV_TABLE)
 
 #: The ids whose reward is a Python float (single-objective CoinRun); every other id's is a vector.
 SCALAR_REWARD_IDS: frozenset[str] = frozenset(row.id for row in ENV_TABLE if row.entry_point == _COINRUN)
+#: The grid-world ids (one tabulated core), which step many copies at once natively.
+GRID_IDS: frozenset[str] = frozenset(row.id for row in ENV_TABLE if row.entry_point in (_MAZE, _DST, _DSTC, _MULTI))
 
 
 def register_envs() -> None:

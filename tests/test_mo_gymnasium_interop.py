@@ -108,7 +108,7 @@ def test_gymnasium_own_vector_envs_hold_one_float_per_copy():
     envs.reset(seed=0)
     with pytest.raises(ValueError, match="sequence"):
         envs.step(np.array([0, 0]))
-    assert type(gym.make_vec("MOMaze4-v0", num_envs=2)).__name__ == "MOSyncVectorEnv"
+    assert type(gym.make_vec("MOMaze4-v0", num_envs=2)).__name__ == "GridVectorEnv"
 
 
 def test_make_vec_refuses_an_unknown_vector_mode():

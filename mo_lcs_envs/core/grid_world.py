@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -70,6 +71,20 @@ def check_values(values: Sequence[float], expected: int, name: str) -> tuple[flo
     if not all(np.isfinite(v) and 0 < v <= _FLOAT32_MAX for v in floats):
         raise ValueError(f"{name} must be finite (in float32) and positive, got {floats!r}")
     return floats
+
+
+@dataclass(frozen=True)
+class TransitionTables:
+    """A grid world's dynamics as arrays over its states (open cells first, then the final ones)."""
+
+    next_state: np.ndarray  # (states, actions): the state an action leads to
+    reward: np.ndarray  # (states, 2) float32: the [time, treasure] reward of entering each state
+    terminal: np.ndarray  # (states,): the final cells, which end the episode
+    observation: np.ndarray  # (states, ...): each state's observation (int64 for "index")
+    cell: np.ndarray  # (states,) of (row, col) tuples: info["cell"]
+    neighbors: np.ndarray  # (states,) of str: info["neighbors"]
+    n_open: int  # states 0 .. n_open - 1 are the open cells a random start draws from
+    start: int | None  # the fixed start state, None when episodes start at random
 
 
 class GridWorld(TimeLimited, gym.Env):
@@ -201,6 +216,29 @@ class GridWorld(TimeLimited, gym.Env):
         """The observation the agent receives in ``cell`` (a fresh copy)."""
         obs = self._obs[self._state_of[self._checked_cell(cell, "cell")]]
         return obs if isinstance(obs, int) else obs.copy()
+
+    def transition_tables(self) -> TransitionTables:
+        """The env's dynamics as arrays over its states (every passable cell, the open ones first), for
+        code that steps many copies at once (:mod:`mo_lcs_envs.vector`)."""
+        outcomes = self._outcomes
+        cells = np.empty(len(self._cells), dtype=object)
+        cells[:] = self._cells
+        neighbors = np.empty(len(self._cells), dtype=object)
+        neighbors[:] = [info["neighbors"] for info in self._info]
+        return TransitionTables(
+            next_state=np.array([[o[0] for o in row] for row in outcomes], dtype=np.int64),
+            reward=np.stack([np.array([-1.0, self._final_values.get(c, 0.0)], dtype=np.float32) for c in self._cells]),
+            terminal=np.array([c in self._final_values for c in self._cells]),
+            observation=np.array(self._obs, dtype=np.int64 if self._obs_is_int else self._obs[0].dtype),
+            cell=cells,
+            neighbors=neighbors,
+            n_open=len(self._open_cells),
+            start=None if self._start_cell is None else self._state_of[self._start_cell],
+        )
+
+    def state_of(self, cell: Position) -> int:
+        """The index of an open cell in :meth:`transition_tables` (a ``ValueError`` for any other cell)."""
+        return self._state_of[self.check_open_cell(cell, "cell")]
 
     def pareto_front(self, gamma: float = 1.0, start: Position | None = None) -> np.ndarray:
         """The non-dominated discounted ``[time, treasure]`` returns reachable from ``start``.

@@ -3,11 +3,19 @@
 Gymnasium's own ``SyncVectorEnv`` and ``AsyncVectorEnv`` keep one float reward per copy, so they cannot
 hold a vector reward (``gym.make_vec(id, N, vectorization_mode="sync")`` fails on the first step, for
 MO-Gymnasium's ids as for ours). Each id therefore registers :func:`make_vector_env` as its vector entry
-point, which ``gym.make_vec`` uses by default (``vectorization_mode=None`` or ``"vector_entry_point"``):
-it batches copies of ``gym.make(id, **kwargs)`` in MO-Gymnasium's ``MOSyncVectorEnv`` or, with
-``vector_mode="async"``, ``MOAsyncVectorEnv`` (one process per copy), whose rewards are ``float32``
-arrays of shape ``(N, reward_dim)``; the two scalar CoinRun ids use Gymnasium's own classes. Copies
-autoreset on the step after an episode ends (Gymnasium's next-step mode), with a zero reward.
+point, which ``gym.make_vec`` uses by default (``vectorization_mode=None`` or ``"vector_entry_point"``).
+Its ``vector_mode`` picks how the copies run:
+
+- ``"native"`` (the default where it exists: every grid world): all copies stepped at once by array
+  indexing (:class:`~mo_lcs_envs.vector.grid.GridVectorEnv`), many times faster than a loop over copies;
+- ``"sync"``: MO-Gymnasium's ``MOSyncVectorEnv`` over copies of ``gym.make(id, **kwargs)`` (the default
+  of the other ids);
+- ``"async"``: MO-Gymnasium's ``MOAsyncVectorEnv``, one process per copy.
+
+Rewards are ``float32`` arrays of shape ``(N, reward_dim)`` in every mode (a ``(N,)`` array of floats for
+the two scalar CoinRun ids, which use Gymnasium's own classes). Copies autoreset on the step after an
+episode ends (Gymnasium's next-step mode), with a zero reward, and copy ``i`` of ``reset(seed=s)`` is the
+single env reset with ``seed=s + i``.
 """
 
 from __future__ import annotations
@@ -17,20 +25,28 @@ from typing import Any
 
 import gymnasium as gym
 
-VECTOR_MODES = ("sync", "async")
+VECTOR_MODES = ("native", "sync", "async")
 
 
-def make_vector_env(env_id: str, num_envs: int = 1, *, vector_mode: str = "sync", **kwargs: Any) -> gym.vector.VectorEnv:
-    """``num_envs`` copies of ``gym.make(env_id, **kwargs)`` stepped together; ``vector_mode`` is
-    ``"sync"`` (in this process) or ``"async"`` (a process per copy)."""
+def make_vector_env(env_id: str, num_envs: int = 1, *, vector_mode: str | None = None, **kwargs: Any) -> gym.vector.VectorEnv:
+    """``num_envs`` copies of ``gym.make(env_id, **kwargs)`` stepped together (see the module docstring
+    for ``vector_mode``; None picks ``"native"`` where the id has one, else ``"sync"``)."""
     from mo_gymnasium.wrappers.vector import MOAsyncVectorEnv, MOSyncVectorEnv
 
-    from mo_lcs_envs.registration import SCALAR_REWARD_IDS
+    from mo_lcs_envs.registration import GRID_IDS, SCALAR_REWARD_IDS
 
-    if vector_mode not in VECTOR_MODES:
-        raise ValueError(f"vector_mode must be one of {VECTOR_MODES}, got {vector_mode!r}")
     if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+    native = env_id in GRID_IDS
+    if vector_mode is None:
+        vector_mode = "native" if native else "sync"
+    if vector_mode not in VECTOR_MODES or (vector_mode == "native" and not native):
+        modes = VECTOR_MODES if native else VECTOR_MODES[1:]
+        raise ValueError(f"vector_mode must be one of {modes} for {env_id}, got {vector_mode!r}")
+    if vector_mode == "native":
+        from mo_lcs_envs.vector.grid import GridVectorEnv
+
+        return GridVectorEnv(env_id, num_envs, **kwargs)
     env_fns = [partial(gym.make, env_id, **kwargs) for _ in range(num_envs)]
     if env_id in SCALAR_REWARD_IDS:
         classes = {"sync": gym.vector.SyncVectorEnv, "async": gym.vector.AsyncVectorEnv}
