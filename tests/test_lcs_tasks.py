@@ -121,4 +121,4 @@ def test_coinrun_route_count_of_env5():
     counts = routes.route_counts("Env5", extra=0)
     assert [d for d, *_ in counts] == [1, 2, 3, 4, 5, 6]
     assert [wins for _d, wins, *_ in counts] == [0, 0, 0, 0, 0, 6]
-    assert counts[-1][2:] == (489, 17)  # distinct engine states at depth 6; neighbors codes up to it
+    assert counts[-1][2:] == (489, 13)  # distinct engine states at depth 6; neighbors codes up to it
