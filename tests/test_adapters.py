@@ -332,3 +332,19 @@ def test_the_python_example_of_the_docs_page_runs(morl, tmp_path, monkeypatch):
     ((op, ratio),) = printed
     assert 0.0 <= op <= 1.0 and ratio >= 0.0
     assert (tmp_path / "runs" / "envelope.tar").is_file()
+
+
+def test_wrap_checks_the_train_arguments_it_is_given(morl):
+    from morl_baselines.multi_policy.envelope.envelope import Envelope
+
+    from mo_lcs_envs.benchmark.runner import StepCounter
+
+    env = StepCounter(position_env())
+    agent = Envelope(env, log=False, seed=0, **TINY["envelope"])
+    with pytest.raises(ValueError, match=r"Envelope\.train\(\) takes no argument\(s\) 'total_timesteps'"):
+        adapters.wrap(agent, train={"total_timesteps": 5})  # the budget is learn()'s
+    wrapped = adapters.wrap(agent, train={"num_eval_episodes_for_front": 1})
+    assert adapters.wrap(wrapped) is wrapped
+    wrapped.learn(env, n_steps=30)
+    assert env.steps == 30
+    wrapped.close()

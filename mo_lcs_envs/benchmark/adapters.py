@@ -291,6 +291,7 @@ class MorlBaselinesAgent:
             )
         self.agent = agent
         self.train_kwargs = dict(train or {})
+        self._check_train(type(agent), self.train_kwargs)
         learning_env = agent.env
         budget = learning_env if isinstance(learning_env, BudgetEnv) else BudgetEnv(learning_env)
         self.env = budget
@@ -316,7 +317,7 @@ class MorlBaselinesAgent:
         train = values.pop("train", {})
         if not isinstance(train, Mapping):
             raise ValueError(f"config['train'] must be a mapping of {algorithm.__name__}.train() arguments")
-        cls._check_train(algorithm, train)
+        cls._check_train(algorithm, train)  # before the agent is built (a replay buffer, networks)
         values = cls.defaults(env, values)
         _seed_everything(seed)
         env.action_space.seed(seed)
@@ -339,6 +340,8 @@ class MorlBaselinesAgent:
 
     @classmethod
     def _check_train(cls, algorithm: Any, train: Mapping[str, Any]) -> None:
+        """A ``train`` argument ``algorithm.train`` does not take, or that the adapter gives, is a
+        ``ValueError`` listing those it does take."""
         parameters = inspect.signature(algorithm.train).parameters
         given = {"self", "total_timesteps", "eval_env", "ref_point", *cls.fixed_train}
         unknown = sorted(set(train) - (set(parameters) - given))

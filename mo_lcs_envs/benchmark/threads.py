@@ -1,11 +1,11 @@
 """One thread per worker: the harness pins torch, OpenMP and BLAS in the processes that learn.
 
 Each seed is one worker process, and the local backend runs one per core. A deep-learning agent whose
-libraries each start a thread per core would then run ``cores x cores`` threads that fight over the
-cores: Envelope Q-learning on two cores ran about four times slower so (``benchmarks/
-bench_morl_baselines.py`` prints both speeds). So the harness sets, for the processes it starts, the
-thread-count variables that OpenMP, the BLAS libraries and torch read when they load, and sets torch's
-own count in the process that learns. A variable the user has set is left as it is.
+libraries each start a thread per core would then run ``cores x cores`` threads on ``cores`` cores,
+each worker's threads competing with the others' (``benchmarks/bench_morl_baselines.py`` measures
+Envelope's env steps/s both ways). So the harness sets, for the processes it starts, the thread-count
+variables that OpenMP, the BLAS libraries and torch read when they load, and sets torch's own count in
+the process that learns. A variable the user has set is left as it is.
 """
 
 from __future__ import annotations
