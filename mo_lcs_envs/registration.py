@@ -1,4 +1,4 @@
-"""ONE table of every id this package registers (SPEC §2-§4); ``tests/test_registration.py`` checks it.
+"""ONE table of every id this package registers; ``tests/test_registration.py`` checks it.
 
 Variants are rows with ``kwargs``. Any change to dynamics, rewards, observations, maps or limits bumps
 the ``-vN`` suffix. Like MO-Gymnasium, the ids are registered with Gymnasium's passive env checker
@@ -35,7 +35,7 @@ _COINRUN = "mo_lcs_envs.envs.coinrun.env:CoinRun"
 _MOCOINRUN = "mo_lcs_envs.envs.coinrun.env:MOCoinRun"
 # CoinRun limits: 100 decisions (thesis §5.4.2); the env itself also truncates at 1000 engine steps.
 _SVR = "step_vs_reward"
-_SWAPPED = {"1": 30.0, "2": 60.0}  # Jump Left: the far coin 2 is worth 60 (SPEC §3)
+_SWAPPED = {"1": 30.0, "2": 60.0}  # Jump Left: the far coin 2 is worth 60 (thesis §5.8.3)
 
 ENV_TABLE: tuple[EnvRow, ...] = (
     EnvRow("MOMaze4-v0", _MAZE, 50, "mazes", {"maze": "maze4"}),

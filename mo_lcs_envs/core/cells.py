@@ -1,4 +1,4 @@
-"""The cell symbols of every grid map and the fixed observation codes of the grid family (SPEC §1)."""
+"""The cell symbols of every grid map and the fixed observation codes of the grid family."""
 
 from __future__ import annotations
 

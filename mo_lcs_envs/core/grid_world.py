@@ -1,4 +1,4 @@
-"""The one grid-world core every map family uses (SPEC §1).
+"""The one grid-world core every map family uses.
 
 Movement, walls, bounds, start sampling, the N/E/S/W action order, the ``[time, treasure]`` reward and
 the Pareto helpers live here, once, using the observation encoders of :mod:`mo_lcs_envs.core.observations`
@@ -30,7 +30,7 @@ from mo_lcs_envs.core.validation import check_action, check_cell, check_render_m
 Position = tuple[int, int]
 
 NORTH, EAST, SOUTH, WEST = (-1, 0), (0, 1), (1, 0), (0, -1)
-# SPEC §1: 0 = north, 1 = east, 2 = south, 3 = west (the thesis' N, E, S, W).
+# 0 = north, 1 = east, 2 = south, 3 = west: the thesis' N, E, S, W (§3.2.1), for every grid world.
 COMPASS_MOVES: tuple[Position, ...] = (NORTH, EAST, SOUTH, WEST)
 COMPASS_NAMES: tuple[str, ...] = ("north", "east", "south", "west")
 
@@ -165,10 +165,10 @@ class GridWorld(TimeLimited, gym.Env):
         self._terminated = False  # the episode ended on a final cell: stepping on would pay it again
         self._renderer: Any = None
 
-    # ------------------------------------------------------------------ public helpers (SPEC §1)
+    # ------------------------------------------------------------------ public helpers (docs/index.md)
     @property
     def layout(self) -> tuple[str, ...]:
-        """The map as drawn in SPEC §2, row 0 on top."""
+        """The map as the family's docs page draws it, row 0 on top."""
         return self._layout
 
     @property
@@ -248,7 +248,7 @@ class GridWorld(TimeLimited, gym.Env):
         is a ``ValueError`` saying to pass ``start=``, to call ``pareto_fronts(gamma)``, or to make the
         env with ``start=(row, col)``, whose episodes and front then share that cell. Rows are sorted by
         the first objective. Exact for any ``gamma`` in (0, 1]: computed from the shortest path to each
-        final cell (SPEC §1), keeping the paths that fit in the time limit (``max_episode_steps``); when
+        final cell (docs/design.md, "Pareto fronts and hypervolume"), keeping the paths that fit in the time limit (``max_episode_steps``); when
         none fits, the one return is the time-out's, ``hv_reference_point(gamma)``.
         """
         gamma = check_gamma(gamma)
@@ -386,7 +386,7 @@ class GridWorld(TimeLimited, gym.Env):
         return cell  # a move into a wall or off the grid leaves the agent in place
 
     def _check_reachable(self) -> None:
-        """SPEC §1: an unreachable goal is a ``ValueError``. Every start an episode can have must reach a
+        """An unreachable goal is a ``ValueError``. Every start an episode can have must reach a
         final cell (else its episodes could only time out), and every final cell must be reachable.
         Two searches over the transition table (forward from the starts, backward from the finals), so
         building a large custom map stays linear in its size."""

@@ -134,7 +134,7 @@ def discounted_steps(steps: int, gamma: float) -> float:
 def discounted_return(steps: int, value: float, gamma: float) -> tuple[float, float]:
     """The ``[time, treasure]`` return of a path of ``steps`` steps ending in a final cell of ``value``.
 
-    SPEC section 1: ``[-(1 - gamma**d) / (1 - gamma), value * gamma**(d - 1)]``, ``[-d, value]`` for
+    ``[-(1 - gamma**d) / (1 - gamma), value * gamma**(d - 1)]``, ``[-d, value]`` for
     ``gamma = 1``.
     """
     return -discounted_steps(steps, gamma), float(value) * gamma ** (steps - 1)

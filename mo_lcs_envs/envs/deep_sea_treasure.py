@@ -37,7 +37,7 @@ class MODeepSeaTreasure(GridWorld):
     | `"convex"` | 0.7, 8.2, 11.5, 14.0, 15.1, 16.1, 19.6, 20.3, 22.4, 23.7 (Yang et al.; MO-Gymnasium's default) | convex, all 10 |
 
     or any sequence of 10 positive numbers. Unlike MO-Gymnasium's `deep-sea-treasure-v0` (`[treasure,
-    time]`, 11 columns), the reward order is this suite's `[time, treasure]` and the map has SPEC's 10
+    time]`, 11 columns), the reward order is this suite's `[time, treasure]` and the map has 10
     columns; the fronts are the same.
 
     ## Observation Space
@@ -108,7 +108,7 @@ class MODeepSeaTreasureCorridor(MODeepSeaTreasure):
     """Deep Sea Treasure Corridor: DST cut down to the cells next to a treasure, Markov for an LCS.
 
     ## Description
-    The corridor variant of thesis §4.5.1 (Fig 4.10), reconstructed by SPEC section 2: the DST map with
+    The corridor variant of thesis §4.5.1 (Fig 4.10), reconstructed: the DST map with
     every open cell farther than one cell (Chebyshev distance) from all treasures turned into wall, and
     two marker walls `N` at `(0, 2)` and `(2, 5)` so that no two of the 19 open cells share a
     "neighbors" observation (the problem is Markov for a classifier system reading its 8 neighbours).

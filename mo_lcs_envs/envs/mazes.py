@@ -41,7 +41,7 @@ class MOMaze(GridWorld):
     corridor of §4.2, Fig 4.1, and the three-final maze of §4.5.3, Fig 4.17). The agent walks a maze of
     walls `T` from a random open cell `.` to one of the final cells `F`, `G` (and `H`): a near final cell
     with a small treasure against a far one with a large treasure, so the two objectives (steps and
-    treasure) conflict. The maps are SPEC section 2's reconstruction of the thesis figures.
+    treasure) conflict. The maps are cleaned reconstructions of the thesis figures.
 
     Map sizes are rows x columns.
 

@@ -1,4 +1,4 @@
-"""Map and level data as plain data, each with its thesis figure cited (SPEC section 2)."""
+"""Map and level data as plain data, each with its thesis figure cited."""
 
 from mo_lcs_envs.maps.grids import (
     CORRIDOR,

@@ -1,7 +1,7 @@
-"""The grid-world maps of the thesis, row 0 on top, exactly as SPEC section 2 draws them.
+"""The grid-world maps of the thesis, row 0 on top, as the env docs pages draw them.
 
 Legend: ``T`` wall, ``.`` open, ``F``/``G``/``H`` final cells, ``N`` marker wall, ``#`` sea-floor rock.
-The thesis figures are partly garbled; these are SPEC's cleaned reconstructions.
+The thesis figures are partly garbled; these are cleaned reconstructions (docs/design.md, "Maps").
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ DST_TREASURES: dict[str, tuple[float, ...]] = {
     "convex": (0.7, 8.2, 11.5, 14.0, 15.1, 16.1, 19.6, 20.3, 22.4, 23.7),
 }
 
-# The Deep Sea Treasure Corridor (thesis §4.5.1, reconstructed by SPEC): DST with every open cell farther
+# The Deep Sea Treasure Corridor (thesis §4.5.1, reconstructed): DST with every open cell farther
 # than one cell (Chebyshev) from all treasures walled up, plus two marker walls ``N`` that make the
 # "neighbors" view Markov. 19 open cells.
 DEEP_SEA_TREASURE_CORRIDOR: tuple[str, ...] = (

@@ -27,7 +27,7 @@ __all__ = ["GridRenderer"]
 
 RGB = tuple[int, int, int]
 
-# --- Layout characters (SPEC §2 legend): the grid core's, so the two cannot drift apart ------------
+# --- Layout characters (the maps' legend): the grid core's, so the two cannot drift apart ------------
 OPEN, WALL, MARKER, ROCK = Cell.OPEN, Cell.WALL, Cell.MARKER, Cell.ROCK
 FINAL_CHARS = frozenset(Cell.FINALS)
 LAYOUT_CHARS = frozenset(Cell.ALL)
