@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from array import array
 from collections.abc import Callable, Iterable, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 # --- level codes of the 2018 engine ------------------------------------------------------------------
 WALL_CHARS = frozenset("ASab")  # wall middle, wall surface and the two decorated wall variants
@@ -131,6 +131,18 @@ def _pg_flush(
     return flush, (span if flush == pos else span_of(flush))
 
 
+class LevelTables(NamedTuple):
+    """The padded cell tables the physics reads, one byte per cell at the flat index
+    ``CoinRunEngine.index(cx, cy)``: for code that steps many agents on one level at once (``batch.py``)."""
+
+    wall: bytes
+    crate: bytes
+    lethal: bytes
+    terminal: bytes  # 1 at the coins whose collection ends the episode
+    coins: bytes  # the coin char's code (``ord``) where a coin starts, else 0
+    stride: int  # the padded row length: one row up is ``index + stride``
+
+
 class CoinRunEngine:
     """The CoinRun agent on one level: float32 state, one ``step(action)`` per engine step.
 
@@ -227,6 +239,11 @@ class CoinRunEngine:
         state of that cell; the de-aliasing markers of §5.3.2 were placed for this mapping."""
         x, y = self.corner()
         return self.height - 1 - math.floor(y), math.floor(x)
+
+    def level_tables(self) -> LevelTables:
+        """The level as the physics reads it (walls, crates, lethal cells, coins), padded with walls."""
+        return LevelTables(bytes(self._wall), bytes(self._crate), bytes(self._lethal), bytes(self._terminal),
+                           bytes(self._coin_start), self.stride)  # fmt: skip
 
     def coin_present(self, row: int, col: int) -> bool:
         """Whether the level cell ``(row, col)`` holds a coin that has not been collected."""
