@@ -60,6 +60,16 @@ def _disc(size: int, radius: float, colour: RGB, edge: RGB) -> tuple[np.ndarray,
     return 1.0 - outer, paint
 
 
+def _windows(img: np.ndarray, h: int, w: int, writeable: bool = False) -> np.ndarray:
+    """Every ``h x w`` crop of the image(s) ``img`` (``(..., H, W, 3)``), as a view indexed by the
+    crop's ``[..., top, left]`` (the crops overlap: write through it one crop per image at a time)."""
+    *lead, height, width, channels = img.shape
+    *s_lead, s_row, s_col, s_chan = img.strides
+    shape = (*lead, height - h + 1, width - w + 1, h, w, channels)
+    strides = (*s_lead, s_row, s_col, s_row, s_col, s_chan)
+    return np.lib.stride_tricks.as_strided(img, shape, strides, writeable=writeable)
+
+
 class CoinRunRenderer:
     """Renders a CoinRun level and the engine's agent and coins.
 
@@ -88,6 +98,15 @@ class CoinRunRenderer:
         self.shape = (self.height * cell_size, self.width * cell_size, 3)
         self._static: np.ndarray | None = None
         self._view_static: np.ndarray | None = None
+        self._view_windows: np.ndarray | None = None
+        self._view_coins: dict[int, np.ndarray] = {}
+        #: the level's coins ``(row, col, char)``, row by row: the columns of ``agent_views``' ``coins_left``
+        self.coins = tuple(
+            (r, c, ch)
+            for r, line in enumerate(self.rows)
+            for c, ch in enumerate(line)
+            if ch in eng.COIN_CHARS
+        )
         self._sprites: dict[tuple[int, str], tuple[np.ndarray, np.ndarray]] = {}
         self._agent_sprites: dict[int, dict[int, np.ndarray]] = {}  # height -> width -> sprite
         self._agent_rows: dict[float, tuple[int, int, dict[int, np.ndarray]]] = {}
@@ -157,11 +176,7 @@ class CoinRunRenderer:
         """A 64x64x3 ``uint8`` view centred on the agent (8 cells across; outside the level is wall)."""
         size, pad = VIEW_CELL_SIZE, VIEW_PAD
         if self._view_static is None:
-            padded = ["A" * (self.width + 2 * pad)] * pad
-            padded += ["A" * pad + line + "A" * pad for line in self.rows]
-            padded += ["A" * (self.width + 2 * pad)] * pad
-            shifted = tuple(((r + pad, c + pad), ch) for (r, c), ch in self.markers)
-            self._view_static = self._draw_static(tuple(padded), size, shifted, letters=False)
+            self._view_static = self._draw_view_static()
         x, y = engine.corner()
         cx = (x + 0.5 + pad) * size
         cy = (self.height - y - 0.5 + pad) * size
@@ -170,6 +185,91 @@ class CoinRunRenderer:
         big = self._view_static[top : top + VIEW_SIZE, left : left + VIEW_SIZE].copy()
         self._draw_dynamic(big, engine, size, pad, origin=(top, left))
         return big
+
+    def agent_views(
+        self, corners: np.ndarray, coins_left: np.ndarray, physics: str = "coinrun2018"
+    ) -> np.ndarray:
+        """``agent_view`` of ``n`` agents at once, pixel for pixel: a ``(n, 64, 64, 3)`` ``uint8`` array.
+
+        ``corners``: ``(n, 2)`` float64, each agent box's bottom-left corner as ``CoinRunEngine.corner()``
+        gives it; ``coins_left``: ``(n, len(self.coins))`` bool, which coins of ``self.coins`` each agent
+        still has; ``physics``: the engine's, which sets the box height. The crops are one indexing of the
+        cached level image, each coin and each size of the agent's rectangle one indexing of the crops;
+        as in ``agent_view``, only the coins whose cell lies wholly inside a crop are drawn, and the
+        agent's rectangle is inset and clipped the same way.
+        """
+        size, pad = VIEW_CELL_SIZE, VIEW_PAD
+        if self._view_static is None:
+            self._view_static = self._draw_view_static()
+        if self._view_windows is None:
+            self._view_windows = _windows(self._view_static, VIEW_SIZE, VIEW_SIZE)
+        img = self._view_static
+        x, y = corners[:, 0], corners[:, 1]
+        cx = (x + 0.5 + pad) * size
+        cy = (self.height - y - 0.5 + pad) * size
+        left = np.clip(np.rint(cx - VIEW_SIZE / 2), 0, img.shape[1] - VIEW_SIZE).astype(np.intp)
+        top = np.clip(np.rint(cy - VIEW_SIZE / 2), 0, img.shape[0] - VIEW_SIZE).astype(np.intp)
+        views = self._view_windows[top, left]
+        cells = _windows(views, size, size, writeable=True)
+        for k, (r, c, _) in enumerate(self.coins):
+            ctop, cleft = (r + pad) * size - top, (c + pad) * size - left
+            inside = coins_left[:, k] & (ctop >= 0) & (cleft >= 0)
+            inside &= (ctop + size <= VIEW_SIZE) & (cleft + size <= VIEW_SIZE)
+            if inside.any():
+                who = np.flatnonzero(inside)
+                cells[who, ctop[who], cleft[who]] = self._view_coin(k)
+        self._draw_agents(views, x, y, physics, (top, left))
+        return views
+
+    def _draw_agents(
+        self,
+        views: np.ndarray,
+        x: np.ndarray,
+        y: np.ndarray,
+        physics: str,
+        origin: tuple[np.ndarray, np.ndarray],
+    ) -> None:
+        """``_draw_agent`` on each view, one indexing per size of the clipped rectangle."""
+        size, pad = VIEW_CELL_SIZE, VIEW_PAD
+        top0, left0 = origin
+        box_h = float(eng.PROCGEN_HEIGHT) if physics == "procgen" else 1.0
+        inset = AGENT_INSET_FRACTION * size
+        x0 = np.maximum(np.rint((x + pad) * size + inset).astype(np.intp) - left0, 0)
+        x1 = np.minimum(np.rint((x + 1 + pad) * size - inset).astype(np.intp) - left0, VIEW_SIZE)
+        y0 = np.maximum(np.rint((self.height - y - box_h + pad) * size).astype(np.intp) - top0, 0)
+        y1 = np.minimum(np.rint((self.height - y + pad) * size).astype(np.intp) - top0, VIEW_SIZE)
+        h, w = y1 - y0, x1 - x0
+        shapes = h * (VIEW_SIZE + 1) + w
+        for shape in np.unique(shapes[(h > 0) & (w > 0)]).tolist():
+            sh, sw = divmod(shape, VIEW_SIZE + 1)
+            who = np.flatnonzero(shapes == shape)
+            sprites = self._agent_sprites.setdefault(sh, {})
+            sprite = sprites.get(sw)
+            if sprite is None:
+                sprite = sprites[sw] = self._agent_sprite(sh, sw)
+            _windows(views, sh, sw, writeable=True)[who, y0[who], x0[who]] = sprite
+
+    def _view_coin(self, k: int) -> np.ndarray:
+        """Coin ``k`` of ``self.coins`` blended into its cell of the agent view's level image."""
+        if k not in self._view_coins:
+            r, c, ch = self.coins[k]
+            size, pad = VIEW_CELL_SIZE, VIEW_PAD
+            assert self._view_static is not None
+            patch = self._view_static[
+                (r + pad) * size : (r + pad + 1) * size, (c + pad) * size : (c + pad + 1) * size
+            ]
+            keep, paint = self._sprite(size, ch)
+            self._view_coins[k] = (patch * keep + paint + 0.5).astype(np.uint8)
+        return self._view_coins[k]
+
+    def _draw_view_static(self) -> np.ndarray:
+        """The level padded with walls, drawn at the agent view's scale (markers as badges, no letters)."""
+        size, pad = VIEW_CELL_SIZE, VIEW_PAD
+        padded = ["A" * (self.width + 2 * pad)] * pad
+        padded += ["A" * pad + line + "A" * pad for line in self.rows]
+        padded += ["A" * (self.width + 2 * pad)] * pad
+        shifted = tuple(((r + pad, c + pad), ch) for (r, c), ch in self.markers)
+        return self._draw_static(tuple(padded), size, shifted, letters=False)
 
     def human(self, engine: eng.CoinRunEngine, fps: int) -> None:
         frame = self.rgb_array(engine)
