@@ -110,7 +110,13 @@ ENV_IDS: tuple[str, ...] = tuple(row.id for row in ENV_TABLE)
 #: The ids whose reward is a Python float (single-objective CoinRun); every other id's is a vector.
 SCALAR_REWARD_IDS: frozenset[str] = frozenset(row.id for row in ENV_TABLE if row.entry_point == _COINRUN)
 #: The grid-world ids (one tabulated core), which step many copies at once natively.
-GRID_IDS: frozenset[str] = frozenset(row.id for row in ENV_TABLE if row.entry_point in (_MAZE, _DST, _DSTC, _MULTI))
+GRID_IDS: frozenset[str] = frozenset(
+    row.id for row in ENV_TABLE if row.entry_point in (_MAZE, _DST, _DSTC, _MULTI)
+)
+#: The CoinRun ids (one engine), which step many copies at once natively too.
+COINRUN_IDS: frozenset[str] = frozenset(
+    row.id for row in ENV_TABLE if row.entry_point in (_COINRUN, _MOCOINRUN)
+)
 
 
 def register_envs() -> None:

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mo_lcs_envs
-from mo_lcs_envs.registration import GRID_IDS
+from mo_lcs_envs.registration import COINRUN_IDS, GRID_IDS
 
 NATIVE_IDS = sorted(GRID_IDS)
 
@@ -105,10 +105,13 @@ def test_the_vector_api():
 
 def test_modes_and_their_errors():
     assert type(gym.make_vec("MOMaze4-v0", 2, vector_mode="sync")).__name__ == "MOSyncVectorEnv"
-    assert type(gym.make_vec("MOCoinRun-Env1-v0", 2)).__name__ == "MOSyncVectorEnv"
+    assert type(gym.make_vec("MOMountainCarZeroThrottle-v0", 2)).__name__ == "MOSyncVectorEnv"
     with pytest.raises(ValueError, match="vector_mode must be one of"):
-        gym.make_vec("MOCoinRun-Env1-v0", 2, vector_mode="native")
-    assert set(mo_lcs_envs.ENV_IDS) >= GRID_IDS and "MOMountainCarZeroThrottle-v0" not in GRID_IDS
+        gym.make_vec("MOMountainCarZeroThrottle-v0", 2, vector_mode="native")
+    with pytest.raises(ValueError, match="vector_mode must be one of"):
+        gym.make_vec("MOMaze4-v0", 2, vector_mode="serial")
+    assert set(mo_lcs_envs.ENV_IDS) >= GRID_IDS | COINRUN_IDS and not GRID_IDS & COINRUN_IDS
+    assert "MOMountainCarZeroThrottle-v0" not in GRID_IDS | COINRUN_IDS
 
 
 def test_mo_gymnasium_episode_statistics_wrap_the_native_env():
