@@ -61,13 +61,15 @@ def _disc(size: int, radius: float, colour: RGB, edge: RGB) -> tuple[np.ndarray,
 
 
 def _windows(img: np.ndarray, h: int, w: int, writeable: bool = False) -> np.ndarray:
-    """Every ``h x w`` crop of the image(s) ``img`` (``(..., H, W, 3)``), as a view indexed by the
-    crop's ``[..., top, left]`` (the crops overlap: write through it one crop per image at a time)."""
+    """Every ``h x w`` crop of the image(s) ``img`` (``(..., H, W, 3)``, C-contiguous), as a view indexed
+    by the crop's ``[..., top, left]`` (the crops overlap: write through it one crop per image at a time)."""
     *lead, height, width, channels = img.shape
     *s_lead, s_row, s_col, s_chan = img.strides
     shape = (*lead, height - h + 1, width - w + 1, h, w, channels)
     strides = (*s_lead, s_row, s_col, s_row, s_col, s_chan)
-    return np.lib.stride_tricks.as_strided(img, shape, strides, writeable=writeable)
+    windows = np.ndarray(shape, img.dtype, buffer=img, strides=strides)  # the buffer must be img's own
+    windows.flags.writeable = writeable
+    return windows
 
 
 class CoinRunRenderer:
@@ -99,6 +101,7 @@ class CoinRunRenderer:
         self._static: np.ndarray | None = None
         self._view_static: np.ndarray | None = None
         self._view_windows: np.ndarray | None = None
+        self._coin_pixels = np.zeros((0, 2), dtype=np.intp)
         self._view_coins: dict[int, np.ndarray] = {}
         #: the level's coins ``(row, col, char)``, row by row: the columns of ``agent_views``' ``coins_left``
         self.coins = tuple(
@@ -199,25 +202,30 @@ class CoinRunRenderer:
         agent's rectangle is inset and clipped the same way.
         """
         size, pad = VIEW_CELL_SIZE, VIEW_PAD
-        if self._view_static is None:
-            self._view_static = self._draw_view_static()
         if self._view_windows is None:
+            if self._view_static is None:
+                self._view_static = self._draw_view_static()
             self._view_windows = _windows(self._view_static, VIEW_SIZE, VIEW_SIZE)
-        img = self._view_static
+            self._coin_pixels = np.array([((r + pad) * size, (c + pad) * size) for r, c, _ in self.coins])
+        high = np.array(self._view_windows.shape[:2]) - 1
         x, y = corners[:, 0], corners[:, 1]
         cx = (x + 0.5 + pad) * size
         cy = (self.height - y - 0.5 + pad) * size
-        left = np.clip(np.rint(cx - VIEW_SIZE / 2), 0, img.shape[1] - VIEW_SIZE).astype(np.intp)
-        top = np.clip(np.rint(cy - VIEW_SIZE / 2), 0, img.shape[0] - VIEW_SIZE).astype(np.intp)
+        left = np.minimum(np.maximum(np.rint(cx - VIEW_SIZE / 2).astype(np.intp), 0), high[1])
+        top = np.minimum(np.maximum(np.rint(cy - VIEW_SIZE / 2).astype(np.intp), 0), high[0])
         views = self._view_windows[top, left]
-        cells = _windows(views, size, size, writeable=True)
-        for k, (r, c, _) in enumerate(self.coins):
-            ctop, cleft = (r + pad) * size - top, (c + pad) * size - left
-            inside = coins_left[:, k] & (ctop >= 0) & (cleft >= 0)
-            inside &= (ctop + size <= VIEW_SIZE) & (cleft + size <= VIEW_SIZE)
+        if len(self.coins):
+            # a coin is drawn where its cell lies wholly inside the crop (a negative offset wraps to a
+            # huge unsigned one, so one comparison tests both sides)
+            ctop = self._coin_pixels[:, 0] - top[:, None]
+            cleft = self._coin_pixels[:, 1] - left[:, None]
+            last = VIEW_SIZE - size
+            inside = coins_left & (ctop.view(np.uintp) <= last) & (cleft.view(np.uintp) <= last)
             if inside.any():
-                who = np.flatnonzero(inside)
-                cells[who, ctop[who], cleft[who]] = self._view_coin(k)
+                cells = _windows(views, size, size, writeable=True)
+                for k in np.flatnonzero(inside.any(axis=0)).tolist():
+                    who = np.flatnonzero(inside[:, k])
+                    cells[who, ctop[who, k], cleft[who, k]] = self._view_coin(k)
         self._draw_agents(views, x, y, physics, (top, left))
         return views
 
@@ -240,14 +248,20 @@ class CoinRunRenderer:
         y1 = np.minimum(np.rint((self.height - y + pad) * size).astype(np.intp) - top0, VIEW_SIZE)
         h, w = y1 - y0, x1 - x0
         shapes = h * (VIEW_SIZE + 1) + w
-        for shape in np.unique(shapes[(h > 0) & (w > 0)]).tolist():
+        first = shapes[0]
+        if (shapes == first).all():  # the usual case: one size of rectangle
+            groups = [(int(first), slice(None))] if h[0] > 0 and w[0] > 0 else []
+        else:
+            drawn = np.unique(shapes[(h > 0) & (w > 0)]).tolist()
+            groups = [(shape, np.flatnonzero(shapes == shape)) for shape in drawn]
+        for shape, who in groups:
             sh, sw = divmod(shape, VIEW_SIZE + 1)
-            who = np.flatnonzero(shapes == shape)
             sprites = self._agent_sprites.setdefault(sh, {})
             sprite = sprites.get(sw)
             if sprite is None:
                 sprite = sprites[sw] = self._agent_sprite(sh, sw)
-            _windows(views, sh, sw, writeable=True)[who, y0[who], x0[who]] = sprite
+            every = np.arange(len(views)) if isinstance(who, slice) else who
+            _windows(views, sh, sw, writeable=True)[every, y0[who], x0[who]] = sprite
 
     def _view_coin(self, k: int) -> np.ndarray:
         """Coin ``k`` of ``self.coins`` blended into its cell of the agent view's level image."""

@@ -15,24 +15,22 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import partial
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.error import InvalidAction
 from gymnasium.utils import seeding
-from gymnasium.vector import AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space
 
 from mo_lcs_envs.core.observations import pack_codes
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.envs.coinrun.batch import AgentBatch
+from mo_lcs_envs.vector.native import NativeVectorEnv
 
 #: The ``obs_mode``s this vector env computes itself.
 OBS_MODES = ("neighbors", "chars", "state", "rgb", "rgb_chw")
 
 
-class CoinRunVectorEnv(VectorEnv):
+class CoinRunVectorEnv(NativeVectorEnv):
     """``num_envs`` copies of ``gym.make(env_id, **kwargs)`` for a CoinRun id.
 
     The time limit applies per copy: a copy is truncated once it has taken ``max_episode_steps``
@@ -46,15 +44,8 @@ class CoinRunVectorEnv(VectorEnv):
     ``compiled`` tells whether the engine steps run compiled by numba.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {
-        "autoreset_mode": AutoresetMode.NEXT_STEP,
-        "render_modes": ["rgb_array"],
-    }
-
     def __init__(self, env_id: str, num_envs: int, *, render_mode: str | None = None, **kwargs: Any) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array' for a vector env, got {render_mode!r}")
-        self._single = gym.make(env_id, **kwargs)
+        super().__init__(env_id, num_envs, render_mode, kwargs)
         env = self._single.unwrapped
         if env.obs_mode not in OBS_MODES:
             raise ValueError(
@@ -62,17 +53,7 @@ class CoinRunVectorEnv(VectorEnv):
                 f"(the native one computes {OBS_MODES})"
             )
         self._env = env
-        self.num_envs = num_envs
-        self.render_mode = render_mode
-        self.single_observation_space = self._single.observation_space
-        self.single_action_space = self._single.action_space
-        self.observation_space = batch_space(self.single_observation_space, num_envs)
-        self.action_space = batch_space(self.single_action_space, num_envs)
-        self.reward_space = env.reward_space
-        self.reward_dim = env.reward_dim
-        self.max_episode_steps = int(self._single.spec.max_episode_steps or env.max_episode_steps)
         self._scalar = env.reward_space.shape == ()
-        self._rngs: list[np.random.Generator | None] = [None] * num_envs
         uniforms = [partial(self._uniform, i) for i in range(num_envs)] if env.jump_noise else None
         self._batch = AgentBatch(env.dynamics, num_envs, uniforms)
         self.compiled = self._batch.compiled
@@ -85,10 +66,6 @@ class CoinRunVectorEnv(VectorEnv):
         )
         self._engine_steps = np.zeros(num_envs, dtype=np.int64)
         self._coins_collected = np.zeros(num_envs, dtype=np.int64)
-        self._elapsed = np.zeros(num_envs, dtype=np.int64)
-        self._ended = np.zeros(num_envs, dtype=bool)  # reset on the next step
-        self._started = False
-        self._everyone = np.ones(num_envs, dtype=bool)
         self._copies = np.arange(num_envs)
         self._renderer: Any = None
         if env.obs_mode in ("neighbors", "chars"):
@@ -100,29 +77,21 @@ class CoinRunVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------------------------------ API
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed if isinstance(seed, int) else None)
-        seeds = self._seeds(seed)
         starts = self._start_cells(options)
-        for i in range(self.num_envs):
-            if seeds[i] is not None or self._rngs[i] is None:
-                self._rngs[i] = seeding.np_random(seeds[i])[0]
+        self._seed(seed)
         for cell in set(starts):
             self._batch.reset(np.array([i for i, s in enumerate(starts) if s == cell], dtype=np.intp), *cell)
         self._engine_steps[:] = 0
         self._coins_collected[:] = 0
-        self._elapsed[:] = 0
-        self._ended[:] = False
         self._started = True
         return self._observe()
 
     def step(self, actions: Any):
-        if not self._started:
-            raise gym.error.ResetNeeded("call reset() before step()")
         actions = self._checked(actions)
         batch = self._batch
         ended = self._ended
         live = ~ended
-        if ended.any():  # the copies that start their next episode on this step
+        if self._any_ended:  # the copies that start their next episode on this step
             batch.reset(np.flatnonzero(ended), *self._start)
             self._engine_steps[ended] = 0
             self._coins_collected[ended] = 0
@@ -144,6 +113,7 @@ class CoinRunVectorEnv(VectorEnv):
             (~terminated & (self._engine_steps >= self._limit)) | (self._elapsed >= self.max_episode_steps)
         )
         self._ended = terminated | truncated
+        self._any_ended = bool(self._ended.any())
         obs, info = self._observe()
         return obs, rewards, terminated, truncated, info
 
@@ -157,9 +127,6 @@ class CoinRunVectorEnv(VectorEnv):
             engine.set_state(self._batch.engine_state(i))
             frames.append(self._get_renderer().rgb_array(engine))
         return tuple(frames)
-
-    def close_extras(self, **kwargs: Any) -> None:
-        self._single.close()
 
     # ------------------------------------------------------------------------------------ internals
     def _uniform(self, i: int) -> float:
@@ -194,43 +161,16 @@ class CoinRunVectorEnv(VectorEnv):
                 "coins_collected": self._coins_collected.copy(), "_coins_collected": every.copy()}  # fmt: skip
         return obs, info
 
-    def _seeds(self, seed: Any) -> list[int | None]:
-        if seed is None:
-            return [None] * self.num_envs
-        if isinstance(seed, int):
-            return [seed + i for i in range(self.num_envs)]
-        seeds = list(seed)
-        if len(seeds) != self.num_envs:
-            raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {len(seeds)}")
-        return seeds
-
     def _start_cells(self, options: dict[str, Any] | None) -> list[tuple[int, int]]:
         """Each copy's start cell, checked as the single env checks ``options["start"]``."""
-        options = dict(options or {})
-        unknown = sorted(set(options) - {"start"})
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; this vector env takes ['start']")
-        start = options.get("start")
-        per_copy = isinstance(start, list | tuple) and len(start) == self.num_envs and (
-            all(c is None or isinstance(c, list | tuple | np.ndarray) for c in start)
-        )  # fmt: skip
-        cells = list(start) if per_copy else [start] * self.num_envs
-        checked = []
-        for cell in cells:
+        cells = []
+        for cell in self._start_options(options):
             if cell is None:
-                checked.append(self._start)
+                cells.append(self._start)
                 continue
             self._single.reset(options={"start": cell})  # the single env's own check, and its errors
-            checked.append(tuple(int(v) for v in np.asarray(cell).reshape(2)))
-        return checked
-
-    def _checked(self, actions: Any) -> np.ndarray:
-        a = np.asarray(actions)
-        if a.shape != (self.num_envs,) or a.dtype.kind not in "iu":
-            raise InvalidAction(f"actions must be {self.num_envs} integers, got {actions!r}")
-        if a.size and (a.min() < 0 or a.max() >= eng.N_ACTIONS):
-            raise InvalidAction(f"actions must lie in [0, {eng.N_ACTIONS}), got {actions!r}")
-        return a.astype(np.int64, copy=False)
+            cells.append(tuple(int(v) for v in np.asarray(cell).reshape(2)))
+        return cells
 
     def _get_renderer(self) -> Any:
         if self._renderer is None:
