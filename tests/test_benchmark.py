@@ -1040,3 +1040,35 @@ def test_the_harness_closes_an_agent_after_its_last_snapshot(tmp_path):
     run(experiment, tmp_path / "o", workers=1, progress=False, plots=False, log=lambda _: None)
     # the probe built before anything is written, then one per seed
     assert record.read_text().splitlines() == ["closed"] * 3
+
+
+def test_the_table_puts_front_and_ccs_recall_side_by_side_for_a_pareto_set_agent(tmp_path):
+    experiment = Experiment(
+        env_id="MODeepSeaTreasure-v0",
+        env_kwargs={"treasures": "original"},
+        agent="pql",
+        agent_config={"gamma": 0.9},
+        problems=3000,
+        eval_every=1500,
+        gamma=0.9,
+    )
+    summary = run(experiment, tmp_path / "o", progress=False, plots=False, log=lambda _: None)
+    rows = json.loads((tmp_path / "o" / "seeds" / "seed_0.json").read_text())["curve"]
+    # the set from every cell at the final snapshot only, from the start cell at every one
+    assert ["set_recall" in r for r in rows] == [False, False, True]
+    assert all("set_recall_start" in r for r in rows)
+    lines = format_table(summary).splitlines()
+    header = lines.index(next(line for line in lines if line.startswith("front recall ")))
+    assert re.split(r"\s{2,}", lines[header]) == ["front recall", "full front", "convex coverage set"]
+    table = {
+        re.split(r"\s{2,}", line)[0]: re.split(r"\s{2,}", line)[1:] for line in lines[header + 2 : header + 6]
+    }
+    final = summary["final"]
+    assert table["act(obs, w), start cell"] == ["0.222 ± 0", "1 ± 0"]  # 2 of the 9 points at gamma 0.9
+    assert table["agent's set, start cell"][0] == f"{final['set_recall_start']['mean']:.3g} ± 0"
+    assert list(table) == [
+        "act(obs, w), every cell",
+        "act(obs, w), start cell",
+        "agent's set, every cell",
+        "agent's set, start cell",
+    ]

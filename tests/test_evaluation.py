@@ -383,6 +383,11 @@ def test_an_agent_with_predict_front_and_track_is_scored_on_the_returns_its_set_
     front, ccs = env.unwrapped.pareto_front(gamma), env.unwrapped.convex_coverage_set(gamma)
     assert len(ccs) < len(front)
     assert result["front_recall_start"] == len(ccs) / len(front) and result["ccs_recall_start"] == 1.0
+    # from the start cell only: the same start figures, no per-cell averages
+    start_only = evaluate(FrontOracle(env, gamma), env, gamma=gamma, set_every_cell=False)
+    assert not {"set_recall", "set_ccs_recall", "set_precision"} & set(start_only)
+    for key in ("set_recall_start", "set_ccs_recall_start", "set_start", "set_source", "thv", "front_recall"):
+        assert start_only[key] == result[key]
 
 
 def test_an_agent_with_predict_front_only_is_scored_on_its_predictions_and_one_with_track_only_on_the_true_front():

@@ -408,7 +408,9 @@ def _learn_and_score(
                 report("learn", checkpoint - learned)
         learned = checkpoint
         start = time.perf_counter()
-        metrics = evaluate(agent, eval_env, weights, experiment.gamma)
+        # an agent's own set from every open cell at the final snapshot, from the start cell before
+        last = checkpoint == experiment.checkpoints[-1]
+        metrics = evaluate(agent, eval_env, weights, experiment.gamma, set_every_cell=last)
         eval_seconds += time.perf_counter() - start
         if report:
             report("eval", 1)

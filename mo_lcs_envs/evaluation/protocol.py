@@ -489,7 +489,12 @@ def igd(known_front: Iterable | np.ndarray, estimate: Iterable | np.ndarray) -> 
 
 # ------------------------------------------------------------------ the whole protocol
 def evaluate(
-    agent: Agent, env: str | gym.Env, weights: Iterable | np.ndarray | None = None, gamma: float = 1.0
+    agent: Agent,
+    env: str | gym.Env,
+    weights: Iterable | np.ndarray | None = None,
+    gamma: float = 1.0,
+    *,
+    set_every_cell: bool = True,
 ) -> dict[str, Any]:
     """Every metric of the protocol for one snapshot of ``agent``.
 
@@ -504,12 +509,17 @@ def evaluate(
     An agent with ``predict_front`` or ``track`` is also scored on its own set (:func:`agent_set`):
     ``set_source``, ``set_recall``, ``set_ccs_recall`` and ``set_precision`` (per open cell, averaged;
     from the start for other envs), ``set_recall_start``, ``set_ccs_recall_start`` (grid worlds) and
-    ``set_start``, the set's returns from the start.
+    ``set_start``, the set's returns from the start. Following the set from every open cell costs as
+    much again as the greedy rollouts for a few weights: ``set_every_cell=False`` follows it from the
+    start cell only, leaving out the three per-cell averages (the harness does so at every snapshot
+    but the last).
     """
-    return _evaluate(agent, as_env(env), weights, gamma)
+    return _evaluate(agent, as_env(env), weights, gamma, set_every_cell)
 
 
-def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[str, Any]:
+def _evaluate(
+    agent: Agent, env: gym.Env, weights: Any, gamma: float, set_every_cell: bool = True
+) -> dict[str, Any]:
     """:func:`evaluate` on ``env`` itself (already the evaluation copy)."""
     base = env.unwrapped
     w = check_weights(weights, base.reward_dim)
@@ -518,6 +528,8 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
 
     ref = base.hv_reference_point(gamma)
     fronts = base.pareto_fronts(gamma)
+    start = start_cell(env, fronts)
+    assert start is not None  # an env with open cells always has one
     returns = _cell_returns(agent, env, w, gamma)
     source = set_source(agent)
     thv_value = thv_star_value = 0.0
@@ -537,12 +549,10 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
         recalls.append(front_recall(learned, front))
         ccs_recalls.append(front_recall(learned, ccs_of[cell]))
         precisions.append(front_precision(learned, front))
-        if source is not None:
+        if source is not None and (set_every_cell or cell == start):
             sets[cell] = _agent_set(agent, env, source, {"start": cell}, None, gamma, front)
             set_scores.append(_set_scores(sets[cell], front, ccs_of[cell]))
     n_cells = len(fronts)
-    start = start_cell(env, fronts)
-    assert start is not None  # an env with open cells always has one
     start_returns = returns[start]
     start_front = fronts[start]
     estimate = non_dominated(start_returns)
@@ -569,17 +579,16 @@ def _evaluate(agent: Agent, env: gym.Env, weights: Any, gamma: float) -> dict[st
         "weights": w.tolist(),
     }
     if source is not None:
-        recall, ccs_recall, precision = np.mean(set_scores, axis=0).tolist()
         start_scores = _set_scores(sets[start], start_front, ccs_of[start])
         result.update(
             set_source=source,
-            set_recall=recall,
-            set_ccs_recall=ccs_recall,
-            set_precision=precision,
             set_recall_start=start_scores[0],
             set_ccs_recall_start=start_scores[1],
             set_start=sets[start].tolist(),
         )
+        if set_every_cell:
+            averages = np.mean(set_scores, axis=0).tolist()
+            result.update(zip(("set_recall", "set_ccs_recall", "set_precision"), averages, strict=True))
     return result
 
 
