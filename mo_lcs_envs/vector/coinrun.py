@@ -91,29 +91,32 @@ class CoinRunVectorEnv(NativeVectorEnv):
         batch = self._batch
         ended = self._ended
         live = ~ended
-        if self._any_ended:  # the copies that start their next episode on this step
-            batch.reset(np.flatnonzero(ended), *self._start)
-            self._engine_steps[ended] = 0
-            self._coins_collected[ended] = 0
-            self._elapsed[ended] = 0
+        restart = ended.nonzero()[0] if self._any_ended else None
+        if restart is not None:  # the copies that start their next episode on this step
+            batch.reset(restart, *self._start)
+            self._engine_steps[restart] = 0
+            self._coins_collected[restart] = 0
+            self._elapsed[restart] = 0
         used = batch.decide(actions, live, self._limit - self._engine_steps)
         self._engine_steps += used
         self._elapsed += live
         terminated = batch.done & live
         counts = batch.collected[:, 0]
         self._coins_collected += counts
-        rewards = self._action_rewards[actions]
-        for i in np.flatnonzero(terminated | (counts > 0)).tolist():
+        rewards = self._action_rewards.take(actions, axis=0)
+        for i in (terminated | (counts > 0)).nonzero()[0].tolist():
             on_coin = bool(terminated[i]) and not bool(batch.dead[i])
             rewards[i] = self._task.reward(int(actions[i]), batch.collected_coins(i), on_coin)
-        rewards[ended] = 0.0
+        if restart is not None:
+            rewards[restart] = 0.0
         # the engine-step limit is the env's own; the decision limit is Gymnasium's TimeLimit, which
         # truncates on its last step whether or not the episode terminated there
-        truncated = live & (
-            (~terminated & (self._engine_steps >= self._limit)) | (self._elapsed >= self.max_episode_steps)
+        truncated = (~terminated & (self._engine_steps >= self._limit)) | (
+            self._elapsed >= self.max_episode_steps
         )
-        self._ended = terminated | truncated
-        self._any_ended = bool(self._ended.any())
+        truncated &= live
+        self._ended = ended = terminated | truncated
+        self._any_ended = np.count_nonzero(ended) > 0
         obs, info = self._observe()
         return obs, rewards, terminated, truncated, info
 

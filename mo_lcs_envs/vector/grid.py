@@ -53,22 +53,22 @@ class GridVectorEnv(NativeVectorEnv):
     def step(self, actions: Any):
         actions = self._checked(actions)
         states = self._next.take(self._states * self._n_actions + actions)
-        ended = self._ended
-        if self._any_ended:  # the copies that start their next episode on this step
-            for i in np.flatnonzero(ended).tolist():
+        restart = self._ended.nonzero()[0] if self._any_ended else None
+        if restart is not None:  # the copies that start their next episode on this step
+            for i in restart.tolist():
                 states[i] = self._start_state(i, None)
         self._states = states
         rewards = self._reward.take(states, axis=0)
         terminated = self._terminal.take(states)
         elapsed = self._elapsed
         elapsed += 1
-        if self._any_ended:
-            rewards[ended] = 0.0
-            terminated[ended] = False
-            elapsed[ended] = 0
+        if restart is not None:
+            rewards[restart] = 0.0
+            terminated[restart] = False
+            elapsed[restart] = 0
         truncated = elapsed >= self.max_episode_steps
         self._ended = ended = terminated | truncated
-        self._any_ended = bool(ended.any())
+        self._any_ended = np.count_nonzero(ended) > 0
         return self._obs.take(states, axis=0), rewards, terminated, truncated, self._info(states)
 
     def render(self) -> tuple[np.ndarray, ...] | None:

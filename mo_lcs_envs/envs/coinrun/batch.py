@@ -349,10 +349,10 @@ class AgentBatch:
         flags, state = self.flags, self.state
         for k in range(n1 + n2):
             going = (steps > k) & ~flags[:, DONE]
-            if not going.any():
+            if not np.count_nonzero(going):
                 break
             np.copyto(todo, actions if k < n1 else nothing)
-            todo[~going] = INACTIVE
+            np.copyto(todo, INACTIVE, where=~going)
             noise = self._no_noise
             if self._noisy:
                 noise = self._draw(todo)
