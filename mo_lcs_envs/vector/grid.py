@@ -54,9 +54,14 @@ class GridVectorEnv(NativeVectorEnv):
         actions = self._checked(actions)
         states = self._next.take(self._states * self._n_actions + actions)
         restart = self._ended.nonzero()[0] if self._any_ended else None
-        if restart is not None:  # the copies that start their next episode on this step
+        if restart is None:
+            pass
+        elif self._start is not None:
+            states[restart] = self._start
+        else:  # each restarted copy draws its start from its own generator, as the single env does
+            rngs, n_open = self._rngs, self._n_open
             for i in restart.tolist():
-                states[i] = self._start_state(i, None)
+                states[i] = rngs[i].integers(n_open)  # type: ignore[union-attr]
         self._states = states
         rewards = self._reward.take(states, axis=0)
         terminated = self._terminal.take(states)

@@ -84,9 +84,12 @@ class NativeVectorEnv(VectorEnv):
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
         a = np.asarray(actions)
-        if a.shape != (self.num_envs,) or a.dtype.kind not in "iu":
+        if a.dtype != np.int64:
+            if a.dtype.kind not in "iu":
+                raise InvalidAction(f"actions must be {self.num_envs} integers, got {actions!r}")
+            a = a.astype(np.int64)
+        if a.shape != (self.num_envs,):
             raise InvalidAction(f"actions must be {self.num_envs} integers, got {actions!r}")
-        a = a.astype(np.int64, copy=False)
         if np.count_nonzero(a.view(np.uint64) >= self._n_actions):  # a negative action wraps to a huge one
             raise InvalidAction(f"actions must lie in [0, {self._n_actions}), got {actions!r}")
         return a
