@@ -35,7 +35,7 @@ def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
         raise ValueError(f"fps must be an int in 1..{MAX_GIF_FPS} (GIF delays are in 1/100 s), got {fps!r}")
     arrays = _validate_frames(frames)
     image_module = _import_pil()
-    images = [image_module.fromarray(frame, mode="RGB") for frame in arrays]
+    images = [image_module.fromarray(frame) for frame in arrays]  # uint8 HxWx3: RGB (mode= is deprecated)
     duration_ms = round(1000 / fps)
     return write_atomically(
         Path(path),
@@ -84,7 +84,7 @@ def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
 def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:
     """Writes one ``uint8`` ``HxWx3`` frame as a PNG. Returns the path written."""
     (array,) = _validate_frames([frame])
-    image = _import_pil().fromarray(array, mode="RGB")
+    image = _import_pil().fromarray(array)  # uint8 HxWx3: RGB (the mode argument is deprecated)
     return write_atomically(Path(path), lambda fh: image.save(fh, format="PNG"))
 
 
