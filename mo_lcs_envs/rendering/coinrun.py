@@ -102,6 +102,7 @@ class CoinRunRenderer:
         self._view_static: np.ndarray | None = None
         self._view_windows: np.ndarray | None = None
         self._coin_pixels = np.zeros((0, 2), dtype=np.intp)
+        self._crop_limit = np.zeros(2, dtype=np.intp)
         self._view_coins: dict[int, np.ndarray] = {}
         #: the level's coins ``(row, col, char)``, row by row: the columns of ``agent_views``' ``coins_left``
         self.coins = tuple(
@@ -206,13 +207,11 @@ class CoinRunRenderer:
             if self._view_static is None:
                 self._view_static = self._draw_view_static()
             self._view_windows = _windows(self._view_static, VIEW_SIZE, VIEW_SIZE)
+            self._crop_limit = np.array(self._view_windows.shape[1::-1]) - 1  # the largest (left, top)
             self._coin_pixels = np.array([((r + pad) * size, (c + pad) * size) for r, c, _ in self.coins])
-        high = np.array(self._view_windows.shape[:2]) - 1
-        x, y = corners[:, 0], corners[:, 1]
-        cx = (x + 0.5 + pad) * size
-        cy = (self.height - y - 0.5 + pad) * size
-        left = np.minimum(np.maximum(np.rint(cx - VIEW_SIZE / 2).astype(np.intp), 0), high[1])
-        top = np.minimum(np.maximum(np.rint(cy - VIEW_SIZE / 2).astype(np.intp), 0), high[0])
+        edges = self._view_edges(corners, physics)
+        corner = np.minimum(np.maximum(edges[:, :2], 0), self._crop_limit)  # the crops' (left, top)
+        left, top = corner[:, 0], corner[:, 1]
         views = self._view_windows[top, left]
         if len(self.coins):
             # a coin is drawn where its cell lies wholly inside the crop (a negative offset wraps to a
@@ -221,47 +220,57 @@ class CoinRunRenderer:
             cleft = self._coin_pixels[:, 1] - left[:, None]
             last = VIEW_SIZE - size
             inside = coins_left & (ctop.view(np.uintp) <= last) & (cleft.view(np.uintp) <= last)
-            if inside.any():
+            if np.count_nonzero(inside):
                 cells = _windows(views, size, size, writeable=True)
-                for k in np.flatnonzero(inside.any(axis=0)).tolist():
-                    who = np.flatnonzero(inside[:, k])
+                for k in inside.any(axis=0).nonzero()[0].tolist():
+                    who = inside[:, k].nonzero()[0]
                     cells[who, ctop[who, k], cleft[who, k]] = self._view_coin(k)
-        self._draw_agents(views, x, y, physics, (top, left))
+        # the agent's rectangle in each crop, clipped to it: (x0, y0) to (x1, y1)
+        low = np.maximum(edges[:, 2:4] - corner, 0)
+        high = np.minimum(edges[:, 4:6] - corner, VIEW_SIZE)
+        self._draw_agents(views, low, high - low)
         return views
 
-    def _draw_agents(
-        self,
-        views: np.ndarray,
-        x: np.ndarray,
-        y: np.ndarray,
-        physics: str,
-        origin: tuple[np.ndarray, np.ndarray],
-    ) -> None:
-        """``_draw_agent`` on each view, one indexing per size of the clipped rectangle."""
+    def _view_edges(self, corners: np.ndarray, physics: str) -> np.ndarray:
+        """``agent_view``'s rounded pixel edges in the padded level image, ``(n, 6)``: the crop's left and
+        top (before clamping), the agent's left, top, right and bottom. ``agent_view`` computes each as
+        ``round((x + a + pad) * size + b)``; for corners of float32 positions every step but the last
+        addition of ``b`` (the inset) is exact in double, so the sums can be grouped as ``8 x`` plus one
+        offset and then ``b``, the same doubles, in three array operations."""
         size, pad = VIEW_CELL_SIZE, VIEW_PAD
-        top0, left0 = origin
         box_h = float(eng.PROCGEN_HEIGHT) if physics == "procgen" else 1.0
         inset = AGENT_INSET_FRACTION * size
-        x0 = np.maximum(np.rint((x + pad) * size + inset).astype(np.intp) - left0, 0)
-        x1 = np.minimum(np.rint((x + 1 + pad) * size - inset).astype(np.intp) - left0, VIEW_SIZE)
-        y0 = np.maximum(np.rint((self.height - y - box_h + pad) * size).astype(np.intp) - top0, 0)
-        y1 = np.minimum(np.rint((self.height - y + pad) * size).astype(np.intp) - top0, VIEW_SIZE)
-        h, w = y1 - y0, x1 - x0
-        shapes = h * (VIEW_SIZE + 1) + w
-        first = shapes[0]
-        if (shapes == first).all():  # the usual case: one size of rectangle
-            groups = [(int(first), slice(None))] if h[0] > 0 and w[0] > 0 else []
+        half = VIEW_SIZE / 2
+        offsets = np.array([(0.5 + pad) * size - half, (pad - 0.5) * size - half, pad * size,
+                            (pad - box_h) * size, (1 + pad) * size, pad * size])  # fmt: skip
+        insets = np.array([0.0, 0.0, inset, 0.0, -inset, 0.0])
+        edges = np.empty((len(corners), 6))
+        edges[:, 0::2] = corners[:, :1] * size  # x columns: crop left, agent left, agent right
+        edges[:, 1::2] = (self.height - corners[:, 1:]) * size  # y columns: crop top, agent top, bottom
+        edges += offsets
+        edges += insets
+        return np.rint(edges).astype(np.intp)
+
+    def _draw_agents(self, views: np.ndarray, corner: np.ndarray, extent: np.ndarray) -> None:
+        """``_draw_agent`` on each view: its sprite of ``extent`` (width, height) pixels at ``corner``
+        (x0, y0), one indexing per size of rectangle (a few sizes: the sub-pixel positions round two ways)."""
+        extent = np.maximum(extent, 0)
+        shapes = extent[:, 1] * (VIEW_SIZE + 1) + extent[:, 0]
+        first = int(shapes[0])
+        if not np.count_nonzero(shapes != first):  # the usual case at small n: one size
+            groups: list[tuple[int, Any]] = [(first, slice(None))]
         else:
-            drawn = np.unique(shapes[(h > 0) & (w > 0)]).tolist()
-            groups = [(shape, np.flatnonzero(shapes == shape)) for shape in drawn]
+            groups = [(shape, (shapes == shape).nonzero()[0]) for shape in set(shapes.tolist())]
         for shape, who in groups:
             sh, sw = divmod(shape, VIEW_SIZE + 1)
+            if not (sh and sw):
+                continue  # clipped away
             sprites = self._agent_sprites.setdefault(sh, {})
             sprite = sprites.get(sw)
             if sprite is None:
                 sprite = sprites[sw] = self._agent_sprite(sh, sw)
             every = np.arange(len(views)) if isinstance(who, slice) else who
-            _windows(views, sh, sw, writeable=True)[every, y0[who], x0[who]] = sprite
+            _windows(views, sh, sw, writeable=True)[every, corner[who, 1], corner[who, 0]] = sprite
 
     def _view_coin(self, k: int) -> np.ndarray:
         """Coin ``k`` of ``self.coins`` blended into its cell of the agent view's level image."""
