@@ -1072,3 +1072,20 @@ def test_the_table_puts_front_and_ccs_recall_side_by_side_for_a_pareto_set_agent
         "agent's set, every cell",
         "agent's set, start cell",
     ]
+
+
+def test_a_run_without_a_budget_takes_the_agents_own():
+    """Deep agents budget env steps: a morl-baselines algorithm named without --problems or --steps learns
+    for its registered step budget (PQL: the 50,000 steps its whole Deep Sea Treasure front needs); every
+    other agent for 1000 problems. Naming a budget overrides it."""
+    from mo_lcs_envs.benchmark import adapters
+    from mo_lcs_envs.benchmark.experiment import Experiment
+
+    pql = Experiment(env_id="MODeepSeaTreasure-v0", agent="morl-baselines:pql")
+    assert (pql.budget_unit, pql.steps, pql.problems) == ("steps", 50_000, None)
+    for algorithm in adapters.ALGORITHMS:
+        assert Experiment(env_id="MOMaze4-v0", agent=f"morl-baselines:{algorithm.name}").steps == algorithm.default_steps
+    for agent in ("moxcs", "random", "tests.third_party_agent:Agent"):
+        run = Experiment(env_id="MOMaze4-v0", agent=agent)
+        assert (run.steps, run.problems) == (None, 1000)
+    assert Experiment(env_id="MOMaze4-v0", agent="morl-baselines:pql", problems=200).problems == 200

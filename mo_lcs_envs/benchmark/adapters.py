@@ -56,6 +56,8 @@ class Algorithm:
     name: str  # after "morl-baselines:" on the command line
     target: str  # module:Class in morl_baselines
     description: str
+    #: the env steps per seed of a run that names no budget: deep agents budget steps, not episodes
+    default_steps: int = 10_000
 
 
 ALGORITHMS = (
@@ -78,6 +80,7 @@ ALGORITHMS = (
         "pql",
         "morl_baselines.multi_policy.pareto_q_learning.pql:PQL",
         "Pareto Q-learning (Van Moffaert & Nowe 2014), from morl-baselines",
+        50_000,  # its whole front on Deep Sea Treasure (gamma 0.99), from about 25,000 steps on
     ),
     Algorithm(
         "morld",
@@ -519,6 +522,9 @@ class MORLD(MorlBaselinesAgent):
             return int(torch.argmax(actor(x), dim=-1).item())
 
 
+PQL_GAMMA = 0.99
+
+
 class PQL(MorlBaselinesAgent):
     """Pareto Q-learning: Q-sets per state and action; ``act`` is the best ``w . q``, ``predict_front``
     and ``track`` read the sets. Needs ``MultiDiscrete`` observations (``obs_mode="position"``)."""
@@ -527,9 +533,11 @@ class PQL(MorlBaselinesAgent):
 
     @classmethod
     def defaults(cls, env: gym.Env, config: dict[str, Any]) -> dict[str, Any]:
-        """``ref_point``, which morl-baselines requires, defaults to the env's hypervolume reference point
-        at the agent's gamma (``[time, treasure]`` for a grid world)."""
+        """``gamma`` defaults to 0.99 (morl-baselines' 0.8 discounts Deep Sea Treasure's deep treasures
+        until the shallow ones dominate them), and ``ref_point``, which morl-baselines requires, to the
+        env's hypervolume reference point at that gamma (``[time, treasure]`` for a grid world)."""
         _discrete_observations(env, "morl-baselines' PQL")
+        config.setdefault("gamma", PQL_GAMMA)
         if "ref_point" not in config:
             gamma = config.get("gamma", inspect.signature(_import(cls.algorithm)).parameters["gamma"].default)
             config["ref_point"] = _reference_point(env, float(gamma))

@@ -44,6 +44,8 @@ class AgentEntry:
     needs_scalar_reward: bool = False
     # what must be installed besides (the morl-baselines algorithms: "morl-baselines")
     requires: str | None = None
+    # the env steps per seed of a run that names no budget (None: the problems default)
+    default_steps: int | None = None
 
 
 class RandomAgent:
@@ -91,12 +93,22 @@ def register_agent(
     scalar: bool = False,
     needs_scalar_reward: bool = False,
     requires: str | None = None,
+    default_steps: int | None = None,
 ) -> None:
     """Register an agent under ``name`` (a factory, or a ``module:Class`` target of the baselines);
-    ``requires`` names the distribution it needs besides, for the error when it is missing."""
+    ``requires`` names the distribution it needs besides, for the error when it is missing, and
+    ``default_steps`` the step budget of a run that names none (deep agents budget steps)."""
     if (factory is None) == (target is None):
         raise ValueError("register_agent needs exactly one of factory= and target=")
-    _REGISTRY[name] = AgentEntry(name, description, factory, target, scalar, needs_scalar_reward, requires)
+    _REGISTRY[name] = AgentEntry(
+        name, description, factory, target, scalar, needs_scalar_reward, requires, default_steps
+    )
+
+
+def default_steps(name: str) -> int | None:
+    """The step budget a registered agent learns for when a run names no budget (None: problems)."""
+    entry = _REGISTRY.get(name)
+    return None if entry is None else entry.default_steps
 
 
 register_agent("random", _random_factory, description="uniformly random actions (the floor to beat)")
@@ -123,6 +135,7 @@ for _algorithm in adapters.ALGORITHMS:
         target=f"mo_lcs_envs.benchmark.adapters:{_algorithm.target.rpartition(':')[2]}",
         description=_algorithm.description,
         requires="morl-baselines",
+        default_steps=_algorithm.default_steps,
     )
 
 

@@ -42,7 +42,8 @@ class Experiment:
     """One benchmark: an agent learning an env over ``problems`` explore episodes, or ``steps`` env
     steps, per seed, scored every ``eval_every`` problems (or steps).
 
-    ``problems`` defaults to 1000 and ``eval_every`` to 50 problems, or to a tenth of ``steps``;
+    With neither, an agent registered with a step budget (the morl-baselines algorithms) learns for it,
+    any other for 1000 problems; ``eval_every`` defaults to 50 problems, or to a tenth of ``steps``;
     ``problems=0`` scores the agent once, as built, without learning.
 
     ``eval_env_id`` scores the snapshots on another env than the one learned in (the generalisation tests
@@ -80,6 +81,10 @@ class Experiment:
                 f"give a budget of problems or of steps, not both (got problems={self.problems!r}, "
                 f"steps={self.steps!r})"
             )
+        if self.steps is None and self.problems is None:  # no budget named: the agent's own default
+            from mo_lcs_envs.benchmark.agents_registry import default_steps
+
+            object.__setattr__(self, "steps", default_steps(self.agent))
         if self.steps is None:
             problems = DEFAULT_PROBLEMS if self.problems is None else self.problems
             _check_int("problems", problems, minimum=0)
