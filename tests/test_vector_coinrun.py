@@ -399,7 +399,9 @@ def test_native_is_the_default_and_the_modes_it_lacks_say_so(monkeypatch):
     assert type(gym.make_vec("CoinRun-Env5-v0", 2, obs_mode="rgb")).__name__ == "CoinRunVectorEnv"
     assert type(gym.make_vec("MOCoinRun-Env1-v0", 2, vector_mode="sync")).__name__ == "MOSyncVectorEnv"
     assert type(gym.make_vec("CoinRun-Env1-v0", 2, vector_mode="sync")).__name__ == "SyncVectorEnv"
-    with pytest.raises(ValueError, match=r"for MOCoinRun-Env1-v0 with obs_mode='pixels', got 'native'"):
+    with pytest.raises(
+        ValueError, match=r"for MOCoinRun-Env1-v0 with obs_mode='pixels' \(the native CoinRun env computes"
+    ):
         gym.make_vec("MOCoinRun-Env1-v0", 2, vector_mode="native", obs_mode="pixels")
     # an obs_mode of the single env that the native one does not compute runs MOSyncVectorEnv
     monkeypatch.setattr("mo_lcs_envs.vector.coinrun.OBS_MODES", ("neighbors",))

@@ -52,7 +52,11 @@ def make_vector_env(
         vector_mode = "native" if native else "sync"
     if vector_mode not in VECTOR_MODES or (vector_mode == "native" and not native):
         modes = VECTOR_MODES if native else VECTOR_MODES[1:]
-        why = "" if native or coinrun_modes is None else f" with obs_mode={kwargs.get('obs_mode')!r}"
+        why = ""
+        if not native and coinrun_modes is not None:
+            why = (
+                f" with obs_mode={kwargs.get('obs_mode')!r} (the native CoinRun env computes {coinrun_modes})"
+            )
         raise ValueError(f"vector_mode must be one of {modes} for {env_id}{why}, got {vector_mode!r}")
     if vector_mode == "native" and coinrun_modes is not None:
         from mo_lcs_envs.vector.coinrun import CoinRunVectorEnv
