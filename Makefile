@@ -8,12 +8,12 @@ STAMP  := $(VENV)/.installed-stamp
 HEADLESS := SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy PYGAME_HIDE_SUPPORT_PROMPT=1
 OUT    ?= runs/demo
 
-.PHONY: demo test test-slow test-plain test-oldest test-ecosystem lint typecheck docs bench clean
+.PHONY: demo test test-slow test-plain test-oldest test-ecosystem test-docs lint typecheck docs bench clean
 
 $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,video,ray]"
+	$(BIN)/python -m pip install --quiet -e ".[test,hv,media,fast,bench,video,ray,docs]"
 	# MOMAland's api_test checks the multi-agent envs; --no-deps because MOMAland 0.2 asks for both
 	# pygame and (through pettingzoo[butterfly,sisl]) pygame-ce, two distributions writing one pygame/
 	# folder, and pulls wandb, Box2D and more, none of which its api_test needs.
@@ -76,11 +76,21 @@ lint: $(VENV)/.dev-stamp
 typecheck: $(VENV)/.dev-stamp
 	$(BIN)/pyright
 
+# The site: the env pages from the docstrings (docs/generate.py), then Sphinx, warnings as errors.
 docs: $(STAMP)
 	$(HEADLESS) $(BIN)/python docs/generate.py
+	$(HEADLESS) $(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+
+# A real browser on the built site: headless Chromium (Debian's, installed when missing) loads the
+# landing page and an env page from file://, saves screenshots under docs/_build/screenshots and fails
+# on any image that did not load.
+test-docs: docs
+	command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null)
+	$(BIN)/python .ci/browser_check.py docs/_build/html docs/_build/screenshots
 
 bench: $(STAMP)
 	$(HEADLESS) $(BIN)/python benchmarks/bench_gridworld.py
 
 clean:
-	rm -rf $(VENV) $(PLAIN) $(OLDEST) runs .pytest_cache .hypothesis build dist
+	rm -rf $(VENV) $(PLAIN) $(OLDEST) runs .pytest_cache .hypothesis build dist docs/_build

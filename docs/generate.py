@@ -35,12 +35,14 @@ import argparse
 import hashlib
 import importlib
 import inspect
+import io
 import json
 import re
 import struct
 import sys
 import tempfile
 import zlib
+from collections import deque
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -51,7 +53,7 @@ import numpy as np
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from mo_lcs_envs.core.pareto import SearchBudgetExceeded, non_dominated
 from mo_lcs_envs.registration import ENV_TABLE, EnvRow
-from mo_lcs_envs.rendering import save_png
+from mo_lcs_envs.rendering import save_gif, save_png
 
 DOCS_DIR = Path(__file__).resolve().parent
 ENVS_DIR = DOCS_DIR / "envs"
@@ -92,8 +94,11 @@ def demote_headings(markdown: str, levels: int) -> str:
     return "\n".join(lines)
 
 
+FAMILY_TITLES = {"coinrun": "CoinRun", "multi_maze": "Multi-Maze"}
+
+
 def family_title(family: str) -> str:
-    return family.replace("_", " ").title()
+    return FAMILY_TITLES.get(family, family.replace("_", " ").title())
 
 
 def anchor(heading: str) -> str:
@@ -348,18 +353,20 @@ def warn_docstring_sizes(cls: type, env_id: str, size: tuple[int, int]) -> None:
                 )
 
 
-def id_section(row: EnvRow, write_png: Callable[[str, np.ndarray], None], fronts: FrontStore) -> list[str]:
-    """The part of a family page about one id; renders its picture through ``write_png``."""
+def id_section(row: EnvRow, media: Media, fronts: FrontStore) -> list[str]:
+    """The part of a family page about one id; renders its picture and its rollout through ``media``."""
     env = gym.make(row.id, render_mode="rgb_array")
     try:
         env.reset(seed=RENDER_SEED)
-        write_png(row.id, env.render())
+        media.png(row.id, env.render())
+        media.gif(row.id, rollout_frames(row))
         unwrapped = env.unwrapped
         reward_space = unwrapped.reward_space
         lines = [
             f"### {row.id}",
             "",
             f"![{row.id} after reset(seed={RENDER_SEED})](../img/{row.id}.png)",
+            f"![A rollout of {row.id}: {ROLLOUT_TEXT[row.family]}](../img/{row.id}.gif)",
             "",
             "| | |",
             "|---|---|",
@@ -384,7 +391,7 @@ def id_section(row: EnvRow, write_png: Callable[[str, np.ndarray], None], fronts
 
 
 def family_page(
-    family: str, rows: list[EnvRow], write_png: Callable[[str, np.ndarray], None], fronts: FrontStore
+    family: str, rows: list[EnvRow], media: Media, fronts: FrontStore
 ) -> str:
     """One family page: the class docstring(s), then one section per id."""
     classes: dict[type, list[str]] = {}
@@ -410,7 +417,7 @@ def family_page(
             lines += [summary, "", body, ""]
     lines += ["## Ids", ""]
     for row in rows:
-        lines += [*id_section(row, write_png, fronts), ""]
+        lines += [*id_section(row, media, fronts), ""]
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -430,7 +437,118 @@ def index_page(grouped: dict[str, list[EnvRow]]) -> str:
             summary, _ = split_docstring(env_class(row.entry_point))
             lines.append(f"- [`{row.id}`]({family}.md#{anchor(row.id)}): {summary}")
         lines.append("")
+    # the family pages in the site's navigation (Sphinx; on a code host the fence shows as text)
+    lines += ["```{toctree}", ":hidden:", "", *grouped, "```", ""]
     return "\n".join(lines).rstrip() + "\n"
+
+
+# ---------------------------------------------------------------------------------------------- rollouts
+ROLLOUT_FPS = 8
+ROLLOUT_TEXT = {
+    "mazes": "the shortest path to the most valuable final cell, from the farthest open cell",
+    "deep_sea_treasure": "the shortest dive to the most valuable treasure, from the farthest open cell",
+    "multi_maze": "the shortest path to the most valuable final cell, from the farthest open cell",
+    "mountain_car": "pushing with the velocity, the energy-pumping policy",
+    "coinrun": "the shortest decision sequence to a coin, drawn every second engine step",
+}
+
+
+class Media:
+    """Writes an id's picture (PNG) and rollout (GIF) into the build folder, recording each file."""
+
+    def __init__(self, out_dir: Path, written: dict[Path, Path]) -> None:
+        self.out_dir, self.written = out_dir, written
+
+    def png(self, env_id: str, frame: np.ndarray) -> None:
+        self.written[IMG_DIR / f"{env_id}.png"] = save_png(frame, self.out_dir / "img" / f"{env_id}.png")
+
+    def gif(self, env_id: str, frames: list[np.ndarray]) -> None:
+        path = self.out_dir / "img" / f"{env_id}.gif"
+        self.written[IMG_DIR / f"{env_id}.gif"] = save_gif(frames, path, ROLLOUT_FPS)
+
+
+def rollout_frames(row: EnvRow) -> list[np.ndarray]:
+    """The frames of one scripted episode of ``row.id`` from ``reset(seed=0)``: a policy that reaches the
+    goal, written here from the env's public helpers (the docs need no learning)."""
+    if row.family == "coinrun":
+        return _coinrun_rollout(row.id)
+    env = gym.make(row.id, render_mode="rgb_array")
+    try:
+        obs, info = env.reset(seed=RENDER_SEED)
+        if row.family == "mountain_car":
+            actions, every = _energy_pumping(env, obs), 6
+        else:  # from the open cell farthest from its best final cell: the longest of those walks
+            grid = env.unwrapped
+            walks = {cell: _shortest_to_best(grid, cell) for cell in grid.open_cells}
+            start = max(walks, key=lambda cell: (len(walks[cell]), cell))
+            obs, info = env.reset(seed=RENDER_SEED, options={"start": start})
+            actions, every = walks[start], 1
+        frames = [env.render()]
+        for k, action in enumerate(actions, start=1):
+            *_, terminated, truncated, _ = env.step(action)
+            if k % every == 0 or terminated or truncated:
+                frames.append(env.render())
+            if terminated or truncated:
+                break
+        return frames
+    finally:
+        env.close()
+
+
+def _shortest_to_best(grid: Any, cell: tuple[int, int]) -> list[int]:
+    """The actions of the shortest path from ``cell`` to the most valuable reachable final cell."""
+    tables = grid.transition_tables()
+    start = grid.state_of(cell)
+    parent: dict[int, tuple[int, int] | None] = {start: None}
+    queue = deque([start])
+    while queue:
+        s = queue.popleft()
+        if tables.terminal[s]:
+            continue
+        for action, t in enumerate(tables.next_state[s].tolist()):
+            if t not in parent:
+                parent[t] = (s, action)
+                queue.append(t)
+    goals = [s for s in parent if tables.terminal[s]]
+    best = max(goals, key=lambda s: (float(tables.reward[s][1]), -s))
+    actions = []
+    while parent[best] is not None:
+        best, action = parent[best]  # type: ignore[misc]
+        actions.append(action)
+    return actions[::-1]
+
+
+def _energy_pumping(env: gym.Env, obs: np.ndarray) -> Iterable[int]:
+    """Mountain Car's classic policy: push in the direction of the velocity (2 right, 0 left)."""
+    for _ in range(env.spec.max_episode_steps if env.spec else 1000):
+        yield 2 if obs[1] >= 0 else 0
+        obs = env.unwrapped.state
+
+
+def _coinrun_rollout(env_id: str) -> list[np.ndarray]:
+    """The shortest decision sequence that ends on a coin (the env's own search), replayed as raw engine
+    steps (``sub_actions=(1, 0)``), a frame every second step."""
+    from mo_lcs_envs.envs.coinrun.search import DEAD
+
+    env = gym.make(env_id)
+    found = env.unwrapped.search(stop=lambda found: any(DEAD not in outcome for outcome in found))
+    route = next(path for outcome, path in found.items() if DEAD not in outcome)
+    n1, n2 = env.unwrapped.sub_actions
+    env.close()
+    raw = gym.make(env_id, sub_actions=(1, 0), render_mode="rgb_array", max_episode_steps=10_000)
+    try:
+        raw.reset(seed=RENDER_SEED)
+        frames = [raw.render()]
+        steps = [a for action in route for a in [action] * n1 + [0] * n2]
+        for k, action in enumerate(steps, start=1):
+            *_, terminated, truncated, _ = raw.step(action)
+            if k % 2 == 0 or terminated or truncated:
+                frames.append(raw.render())
+            if terminated or truncated:
+                break
+        return frames
+    finally:
+        raw.close()
 
 
 def build(out_dir: Path, fronts: FrontStore) -> dict[Path, Path]:
@@ -438,8 +556,7 @@ def build(out_dir: Path, fronts: FrontStore) -> dict[Path, Path]:
     fronts come from (and go back to) ``fronts``, written last as ``FRONTS_FILE``."""
     written: dict[Path, Path] = {}
 
-    def write_png(env_id: str, frame: np.ndarray) -> None:
-        written[IMG_DIR / f"{env_id}.png"] = save_png(frame, out_dir / "img" / f"{env_id}.png")
+    media = Media(out_dir, written)
 
     def write_text(target: Path, text: str) -> None:
         path = out_dir / target.relative_to(DOCS_DIR)
@@ -449,7 +566,7 @@ def build(out_dir: Path, fronts: FrontStore) -> dict[Path, Path]:
 
     grouped = families()
     for family, rows in grouped.items():
-        write_text(ENVS_DIR / f"{family}.md", family_page(family, rows, write_png, fronts))
+        write_text(ENVS_DIR / f"{family}.md", family_page(family, rows, media, fronts))
     write_text(ENVS_DIR / "index.md", index_page(grouped))
     write_text(FRONTS_FILE, fronts.text())
     return written
@@ -485,7 +602,20 @@ def same_content(new: Path, old: Path) -> bool:
     if new.suffix == ".png":
         pixels = png_pixels(new_bytes)
         return pixels is not None and pixels == png_pixels(old_bytes)
+    if new.suffix == ".gif":
+        return gif_frames(new_bytes) == gif_frames(old_bytes)
     return False
+
+
+def gif_frames(data: bytes) -> list[bytes] | None:
+    """The RGB pixels of every frame of a GIF (``None`` if it is not one): encoders may differ in bytes."""
+    from PIL import Image, ImageSequence, UnidentifiedImageError
+
+    try:
+        with Image.open(io.BytesIO(data)) as image:
+            return [frame.convert("RGB").tobytes() for frame in ImageSequence.Iterator(image)]
+    except (UnidentifiedImageError, OSError):
+        return None
 
 
 def stale_pages(targets: Iterable[Path]) -> list[Path]:
