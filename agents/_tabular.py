@@ -41,8 +41,8 @@ def jit(function: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def backend_name() -> str:
-    """``"numba"`` or ``"python"``: the path the kernels run on."""
-    return "numba" if NUMBA_ENABLED else "python"
+    """``"numba"`` or ``"numpy"``: the path the kernels run on, named as every agent names it."""
+    return backend.name()
 
 
 # ------------------------------------------------------------------------------------------ spaces

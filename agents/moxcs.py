@@ -17,6 +17,7 @@ from agents._checks import preference
 from agents._pareto import non_dominated
 from agents.config import MOXCSConfig
 from agents.lcs.agent import VectorLCSAgent
+from agents.lcs.core import Weighting
 
 __all__ = ["MOXCS", "evenly_spread_weights", "neighbourhoods"]
 
@@ -64,16 +65,8 @@ def neighbourhoods(weights: np.ndarray, n_neighbours: int) -> np.ndarray:
 
 
 class MOXCS(VectorLCSAgent):
-    """Multi-objective XCS for a vector-reward Gymnasium env with a ``Discrete`` action space.
-
-    Args:
-        observation_space: ``MultiBinary`` or binary ``Box`` (ternary conditions), ``MultiDiscrete``,
-            integer ``Box`` or ``Discrete`` (interval conditions, §4.2.2); else ``TypeError``.
-        action_space: ``Discrete``.
-        reward_dim: the number of objectives ``m``.
-        config: a :class:`~agents.config.MOXCSConfig` (defaults if omitted).
-        seed: seeds the agent's one ``np.random.Generator``.
-        action_names: names shown by ``rules()``/``explain()`` (else read from the env if it has them).
+    """Multi-objective XCS for a vector-reward Gymnasium env with a ``Discrete`` action space, configured
+    by a :class:`~agents.config.MOXCSConfig` (the arguments are :class:`~agents.lcs.agent.LCSAgent`'s).
 
     ``act(obs, weights)`` serves any preference: every weight's classifiers predict the return vector of
     each action under that weight's policy, and the action whose predicted vector is best for
@@ -84,12 +77,10 @@ class MOXCS(VectorLCSAgent):
     config_class = MOXCSConfig
     kind = "moxcs"
 
-    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
+    def _weighting(self) -> Weighting:
         w = evenly_spread_weights(self.config.n_weights, self.reward_dim)
-        return w, neighbourhoods(w, min(self.config.n_neighbours, len(w)))
-
-    def _normalisation(self) -> dict[str, bool]:
-        return {"normalise": self.config.normalise, "normalise_errors": True}
+        neighbours = neighbourhoods(w, min(self.config.n_neighbours, len(w)))
+        return Weighting(w, neighbours, normalise=self.config.normalise, normalise_errors=True)
 
     # ------------------------------------------------------------------------------ acting
     def _candidates(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:

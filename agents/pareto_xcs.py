@@ -33,6 +33,7 @@ from agents._pareto import non_dominated
 from agents.config import SELECTIONS, bool_rules, integer_field, real_field
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
+from agents.lcs.core import Weighting
 from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
 from agents.lcs.pareto_sets import DISTANCES
 from agents.lcs.tables import Explanation, RuleTable
@@ -164,12 +165,10 @@ class ParetoXCS(VectorLCSAgent):
     core_class = ParetoClassifierSystem
     core: ParetoClassifierSystem
 
-    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
+    def _weighting(self) -> Weighting:
         # One "weight": learning does not depend on weights (§3.2.3); the core's niches are the actions.
-        return np.full((1, self.reward_dim), 1.0 / self.reward_dim), np.zeros((1, 1), dtype=np.int64)
-
-    def _normalisation(self) -> dict[str, bool]:
-        return {"normalise": False, "normalise_errors": False}  # the distances are normalised already
+        # Raw payoffs: the set distances are normalised already.
+        return Weighting.single(self.reward_dim)
 
     def learn(self, env: Any, n_problems: int, callback: Any = None, progress: bool = False) -> History:
         """Run ``n_problems`` explore problems; see :meth:`agents.lcs.agent.LCSAgent.learn`."""

@@ -19,23 +19,16 @@ import numpy as np
 from agents.config import XCSConfig
 from agents.history import History
 from agents.lcs.agent import LCSAgent
+from agents.lcs.core import Weighting
 
 __all__ = ["XCS", "History"]
 
 
 class XCS(LCSAgent):
-    """Canonical multi-step XCS for a scalar-reward Gymnasium env with a ``Discrete`` action space.
-
-    Args:
-        observation_space: ``MultiBinary`` or binary ``Box`` (ternary conditions), ``MultiDiscrete``,
-            integer ``Box`` or ``Discrete`` (interval conditions); anything else is a ``TypeError``.
-        action_space: ``Discrete``.
-        config: an :class:`~agents.config.XCSConfig` (defaults if omitted).
-        seed: seeds the agent's one ``np.random.Generator``.
-        action_names: names shown by ``rules()``/``explain()``; by default read from the env's
-            ``action_names`` attribute when it has one, else the action numbers.
-
-    A vector-reward env must be scalarised first, e.g. ``mo_gymnasium.wrappers.LinearReward``.
+    """Canonical multi-step XCS for a scalar-reward Gymnasium env with a ``Discrete`` action space,
+    configured by an :class:`~agents.config.XCSConfig`; the arguments are :class:`LCSAgent`'s, without
+    ``reward_dim``. A vector-reward env must be scalarised first, e.g.
+    ``mo_gymnasium.wrappers.LinearReward``.
     """
 
     config_class = XCSConfig
@@ -53,11 +46,8 @@ class XCS(LCSAgent):
             observation_space, action_space, reward_dim=1, config=config, seed=seed, action_names=action_names
         )
 
-    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.ones((1, 1)), np.zeros((1, 1), dtype=np.int64)
-
-    def _normalisation(self) -> dict[str, bool]:
-        return {"normalise": False, "normalise_errors": False}
+    def _weighting(self) -> Weighting:
+        return Weighting.single(1)
 
     def act(self, obs: Any, weights: Any = None) -> int:
         """The greedy action: the largest entry of the prediction array (``weights`` is ignored)."""

@@ -4,8 +4,12 @@ Both learners run the same Maze4 (LinearReward (0.5, 0.5), gamma 0.71) for the s
 problems with canonical settings and N = 2000 on one thread; each prints its environment steps per
 second (env stepping included). xcsf (the C library on PyPI) is run with the Python given by
 ``--xcsf-python`` (a venv with ``pip install xcsf gymnasium numpy``), with this checkout on its path.
+``--against DIR`` runs another checkout of this project too (a ``git worktree`` of an older commit),
+in the same go, so that a change's effect on speed reads off one table.
 
     .venv/bin/python benchmarks/bench_xcs.py --problems 2000 --xcsf-python /tmp/xcsf-venv/bin/python
+    git worktree add /tmp/before HEAD~3
+    .venv/bin/python benchmarks/bench_xcs.py --xcsf-python /tmp/xcsf-venv/bin/python --against /tmp/before
 """
 
 from __future__ import annotations
@@ -57,7 +61,7 @@ print(json.dumps({"steps": steps, "seconds": elapsed}))
 """
 
 
-def run_ours(problems: int, seed: int, numba: bool) -> dict[str, float]:
+def run_ours(problems: int, seed: int, numba: bool, root: Path = ROOT) -> dict[str, float]:
     code = (
         "import json, sys, time, numpy as np, gymnasium as gym, mo_lcs_envs\n"
         "from mo_gymnasium.wrappers import LinearReward\n"
@@ -77,7 +81,7 @@ def run_ours(problems: int, seed: int, numba: bool) -> dict[str, float]:
     env.pop("MO_LCS_NO_NUMBA", None)
     if not numba:
         env["MO_LCS_NO_NUMBA"] = "1"
-    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=ROOT, capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=root, capture_output=True, text=True)
     if out.returncode != 0:
         raise RuntimeError(out.stderr)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -98,22 +102,28 @@ def main() -> None:
     parser.add_argument("--problems", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--xcsf-python", default=None, help="a Python with xcsf installed")
+    parser.add_argument("--against", type=Path, default=None, help="another checkout to time as well")
     args = parser.parse_args()
+    trees = [("", ROOT)] + ([(f" [{args.against.name}]", args.against.resolve())] if args.against else [])
     rates = {}
-    for name, numba in (("agents.XCS (numba)", True), ("agents.XCS (numpy)", False)):
-        r = run_ours(args.problems, args.seed, numba)
-        rates[name] = r["steps"] / r["seconds"]
-        print(f"{name:22s} {r['steps']:8d} steps in {r['seconds']:7.2f} s: {rates[name]:9.0f} steps/s")
+    for label, root in trees:
+        for path, numba in (("numba", True), ("numpy", False)):
+            name = f"agents.XCS ({path}){label}"
+            r = run_ours(args.problems, args.seed, numba, root)
+            rates[name] = r["steps"] / r["seconds"]
+            print(f"{name:34s} {r['steps']:8d} steps in {r['seconds']:7.2f} s: {rates[name]:9.0f} steps/s")
     if args.xcsf_python:
         r = run_xcsf(args.xcsf_python, args.problems, args.seed)
         if isinstance(r, str):
             print(f"xcsf: could not run ({r})")
         else:
             rate = r["steps"] / r["seconds"]
-            print(f"{'xcsf':22s} {r['steps']:8d} steps in {r['seconds']:7.2f} s: {rate:9.0f} steps/s")
+            print(f"{'xcsf':34s} {r['steps']:8d} steps in {r['seconds']:7.2f} s: {rate:9.0f} steps/s")
             for name, ours in rates.items():
                 print(f"ratio {name} / xcsf: {ours / rate:.2f}x")
-    print(f"ratio numpy / numba path: {rates['agents.XCS (numpy)'] / rates['agents.XCS (numba)']:.2f}x")
+    for label, _ in trees:
+        ratio = rates[f"agents.XCS (numpy){label}"] / rates[f"agents.XCS (numba){label}"]
+        print(f"ratio numpy / numba path{label}: {ratio:.2f}x")
 
 
 if __name__ == "__main__":

@@ -16,8 +16,8 @@ import pytest
 
 import mo_lcs_envs  # noqa: F401
 from mo_lcs_envs.benchmark import adapters, agent_names, make_agent
-from mo_lcs_envs.benchmark.adapters import BudgetEnv, _PausedTrain
 from mo_lcs_envs.benchmark.cli import main
+from mo_lcs_envs.benchmark.morl_training import BudgetEnv, PausedTrain
 from mo_lcs_envs.evaluation import evaluate
 
 NAMES = ["envelope", "gpi-ls", "gpi-pd", "pql", "morld"]
@@ -122,10 +122,10 @@ class _Counting:
                     break
 
 
-def _paused(fail_at: int | None = None) -> tuple[BudgetEnv, _Counting, _PausedTrain]:
+def _paused(fail_at: int | None = None) -> tuple[BudgetEnv, _Counting, PausedTrain]:
     env = BudgetEnv(gym.make("MOMaze4-v0", start=(1, 1), max_episode_steps=7))
     algorithm = _Counting(env, fail_at)
-    paused = _PausedTrain(algorithm.train, "counting")
+    paused = PausedTrain(algorithm.train, "counting")
     env.paused = paused
     return env, algorithm, paused
 

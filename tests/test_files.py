@@ -14,7 +14,7 @@ from mo_gymnasium.wrappers import LinearReward
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import XCS, XCSConfig
 from mo_lcs_envs._files import atomic_path, write_atomically
-from mo_lcs_envs.benchmark.runner import write_json_atomic
+from mo_lcs_envs.benchmark.store import write_json_atomic
 
 
 @pytest.fixture

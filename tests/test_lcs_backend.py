@@ -1,4 +1,5 @@
-"""The numba and numpy paths give the same learning curve and the same population for one seed."""
+"""The one backend switch: the numba and numpy paths give the same learning curve and population for one
+seed, every agent reports the same path name, the background compile, and a cache that follows edits."""
 
 from __future__ import annotations
 
@@ -13,11 +14,12 @@ import numpy as np
 import pytest
 from mo_gymnasium.wrappers import LinearReward
 
+import agents
 import mo_lcs_envs  # noqa: F401  (registers the ids)
-from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
+from agents import MOXCS, XCS, MOXCSConfig, ParetoQLearning, QLearning, XCSConfig
 from agents.lcs import backend, population
 
-pytestmark = pytest.mark.skipif(not backend.NUMBA_AVAILABLE, reason="numba is not installed")
+needs_numba = pytest.mark.skipif(not backend.NUMBA_AVAILABLE, reason="numba is not installed")
 
 
 def _run(make_agent, make_env, problems):
@@ -26,6 +28,7 @@ def _run(make_agent, make_env, problems):
     return history, agent.core.pop.arrays()
 
 
+@needs_numba
 @pytest.mark.parametrize(
     "kind", ["xcs", "xcs-roulette", "moxcs", "moxcs-interval", "moxcs-roulette", "moxcs-accrued"]
 )
@@ -77,6 +80,7 @@ def test_same_seed_same_curve_on_both_paths(kind, monkeypatch):
     assert pop_nb["num"].shape[0] > 32  # the arrays grew, identically
 
 
+@needs_numba
 def test_environment_variable_selects_numpy_path():
     code = "from agents.lcs import backend; print(backend.name())"
     env = {**os.environ, backend.ENV_VAR: "1"}
@@ -141,6 +145,7 @@ def _moxcs(seed=5):
     return env, MOXCS(env.observation_space, env.action_space, reward_dim=2, config=cfg, seed=seed)
 
 
+@needs_numba
 def test_an_agent_moves_to_the_compiled_path_between_problems_with_the_same_curve(background):
     """Until the helper is done the agent runs on numpy; it moves at the next problem, and the run is the
     one it would have been on either path alone."""
@@ -160,6 +165,7 @@ def test_an_agent_moves_to_the_compiled_path_between_problems_with_the_same_curv
     assert switched.steps == compiled.steps and switched.exploit_steps == compiled.exploit_steps
 
 
+@needs_numba
 def test_a_failed_compile_warns_once_and_keeps_the_numpy_path(background):
     background.finish(1, b"Traceback ...\nnumba.core.errors.TypingError: boom\n")
     with pytest.warns(RuntimeWarning, match="TypingError: boom"):
@@ -169,6 +175,7 @@ def test_a_failed_compile_warns_once_and_keeps_the_numpy_path(background):
     backend.refresh()  # no second warning: the helper is settled
 
 
+@needs_numba
 def test_one_helper_per_kind_of_agent_and_none_for_a_warm_cache(monkeypatch, tmp_path):
     started = []
     monkeypatch.setattr(backend, "_state", {"numba": True, "forced": False, "ready": False})
@@ -184,6 +191,7 @@ def test_one_helper_per_kind_of_agent_and_none_for_a_warm_cache(monkeypatch, tmp
     assert not backend.numba_enabled()  # the first helper is still running
 
 
+@needs_numba
 def test_the_helper_builds_the_agent_it_is_asked_for_and_writes_its_marker(tmp_path):
     """The real helper process: a fresh numba cache folder (seeded with this tree's cached kernels, so
     that it loads rather than compiles most of them) has no marker, so building an XCS starts the helper,
@@ -212,3 +220,60 @@ def test_the_helper_builds_the_agent_it_is_asked_for_and_writes_its_marker(tmp_p
     assert len(list(fresh.glob("mo-lcs-compiled-*.ok"))) == 1
     again = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert again.stdout.split() == ["1", "True", "True", "True"]  # the marker: compiled from the start
+
+
+def test_every_agent_reports_the_one_backend_name():
+    """The tabular agents and the classifier systems report the path of the same switch."""
+    env = gym.make("MOMaze4-v0")
+    xcs_env = LinearReward(env, weight=np.array([0.5, 0.5]))
+    built = [
+        XCS(xcs_env.observation_space, xcs_env.action_space, config=XCSConfig(n=100), seed=0),
+        MOXCS(env.observation_space, env.action_space, reward_dim=2, config=MOXCSConfig(n=100, n_weights=1, n_neighbours=1), seed=0),
+        ParetoQLearning(env.observation_space, env.action_space, reward_dim=2, seed=0),
+        QLearning(xcs_env.observation_space, xcs_env.action_space, seed=0),
+    ]
+    assert backend.name() in ("numba", "numpy")
+    for agent in built:
+        assert f"backend={backend.name()})" in repr(agent), repr(agent)
+
+
+MATCH_SCRIPT = """
+import numpy as np
+from agents.lcs import backend, classifiers
+from agents.lcs.classifiers import Newcomer
+from agents.lcs.conditions import Ternary
+from agents.lcs.population import Population
+rep = Ternary(3, (3,))
+pop = Population(rep.width, rep.dtype, 1, 10)
+for genes in ([1, 2, 2], [0, 2, 2], [2, 2, 2]):  # 1##, 0##, ###
+    a, b = rep.from_genes(np.array(genes))
+    pop.add(Newcomer(a, b, 0, 0, np.zeros(1), np.zeros(1), np.ones(1), 1.0))
+match = backend.compiled(classifiers.match)
+slots = match(pop.record, rep.encode(np.array([1, 0, 0])), rep.record).tolist()
+print(slots, sum(match.stats.cache_hits.values()))
+"""
+
+
+@needs_numba
+def test_an_edited_primitive_is_compiled_again_not_served_from_the_cache(tmp_path):
+    """numba checks a cached function against its own file alone; every function of the package is stamped
+    with all the package's sources instead. In a copy of the package, the operator ``match`` (in
+    ``classifiers.py``) loads from the cache on a second run, and an edit to the primitive it calls (in
+    ``kernels.py``) is compiled and shows on the next."""
+    source = tmp_path / "src"
+    shutil.copytree(Path(agents.__file__).parent, source / "agents", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {k: v for k, v in os.environ.items() if k != backend.ENV_VAR}
+    env.update(PYTHONPATH=str(source), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+
+    def run() -> str:
+        out = subprocess.run([sys.executable, "-c", MATCH_SCRIPT], env=env, cwd=tmp_path, capture_output=True,
+                             text=True, check=True)  # fmt: skip
+        return out.stdout.strip()
+
+    assert run() == "[0, 2] 0"  # compiled
+    assert run() == "[0, 2] 1"  # loaded from the cache
+    kernels = source / "agents" / "lcs" / "kernels.py"
+    text = kernels.read_text()
+    assert text.count("            out[k] = i\n") == 1
+    kernels.write_text(text.replace("            out[k] = i\n", "            out[k] = i + 100\n"))
+    assert run() == "[100, 102] 0"  # the edit, compiled again

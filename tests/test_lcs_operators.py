@@ -1,6 +1,7 @@
 """Operator unit tests of the classifier-system core against hand-computed values (Butz & Wilson 2001).
 
-Every test runs on both kernel paths (numba and numpy) where a kernel is involved.
+Every test runs on both kernel paths (numba and numpy) where a kernel is involved; scripted random draws
+enter the operators as the agents' do, through a uniform stream.
 """
 
 from __future__ import annotations
@@ -11,9 +12,11 @@ from gymnasium import spaces
 
 from agents import XCSConfig
 from agents.config import MOXCSConfig
-from agents.lcs import backend, kernels, steps
+from agents.lcs import backend, genes, kernels, steps
+from agents.lcs.classifiers import Newcomer
 from agents.lcs.conditions import HASH, Interval, Ternary, representation_for
-from agents.lcs.core import ClassifierSystem, two_point_crossover
+from agents.lcs.core import ClassifierSystem, Weighting
+from agents.lcs.records import Draws, Previous, Situation, UniformStream, params
 
 PATHS = [pytest.param(True, id="numba"), pytest.param(False, id="numpy")]
 if not backend.NUMBA_AVAILABLE:  # pragma: no cover
@@ -26,53 +29,55 @@ def path(request):
         yield request.param
 
 
-class ScriptedRNG:
-    """A stand-in generator returning scripted draws, so that operators can be checked by hand."""
+class ScriptedDraws(UniformStream):
+    """The agents' uniform stream serving scripted draws, so that operators can be checked by hand;
+    :meth:`used` says how many an operator consumed."""
 
-    def __init__(self, randoms=(), integers=()):
-        self.randoms = list(randoms)
-        self.ints = list(integers)
+    def __init__(self, *values):
+        super().__init__(np.random.default_rng(0))
+        self.record = Draws(np.array(values, dtype=np.float64), np.zeros(1, dtype=np.int64))
+        self.plain = tuple(self.record)
 
-    def random(self, size=None):
-        if size is None:
-            return self.randoms.pop(0)
-        return np.array([self.randoms.pop(0) for _ in range(size)])
+    def ready(self):
+        return self.record  # never refilled
 
-    def integers(self, low, high=None, size=None):
-        if size is None:
-            return self.ints.pop(0)
-        return np.array([self.ints.pop(0) for _ in range(int(np.prod(size)))]).reshape(size)
+    def used(self):
+        return int(self.record.pos[0])
 
 
-def make_core(space=None, n_actions=2, config=None, weights=None, neighbours=None, rng=None, normalise=False):
+def make_core(space=None, n_actions=2, config=None, weights=None, neighbours=None, normalise=False):
     space = spaces.MultiBinary(3) if space is None else space
     weights = np.ones((1, 1)) if weights is None else weights
     neighbours = np.zeros((1, 1), dtype=np.int64) if neighbours is None else neighbours
+    weighting = Weighting(weights, neighbours, normalise=normalise, normalise_errors=normalise)
     return ClassifierSystem(
-        representation_for(space),
-        n_actions,
-        weights,
-        neighbours,
-        config or XCSConfig(n=100),
-        rng or np.random.default_rng(0),
-        normalise=normalise,
-        normalise_errors=normalise,
+        representation_for(space), n_actions, config or XCSConfig(n=100), np.random.default_rng(0), weighting
     )
 
 
-def add(core, condition, action=0, weight=0, p=0.0, eps=0.0, fit=0.01, num=1, exp=0, asz=1.0, ts=0):
-    """Add a classifier whose condition is given as text: '01#' (ternary) or [(l, u), ...] (interval)."""
+def script(core, *values):
+    """Make ``core``'s operators read ``values`` as their next uniform draws."""
+    core.draws = ScriptedDraws(*values)
+    return core.draws
+
+
+def newcomer(core, condition, action=0, weight=0, p=0.0, eps=0.0, fit=0.01, asz=1.0):
+    """A classifier whose condition is given as text: '01#' (ternary) or [(l, u), ...] (interval)."""
     rep = core.rep
     if isinstance(rep, Ternary):
-        genes = np.array([HASH if c == "#" else int(c) for c in condition])
+        genes_ = np.array([HASH if c == "#" else int(c) for c in condition])
     else:
-        genes = np.array([v for pair in condition for v in pair])
-    a, b = rep.from_genes(genes)
+        genes_ = np.array([v for pair in condition for v in pair])
+    a, b = rep.from_genes(genes_)
     k = core.k
-    return core.pop.add(
-        a, b, action, weight, np.full(k, p, dtype=float), np.full(k, eps, dtype=float),
-        np.full(k, fit, dtype=float), ts=ts, asz=asz, num=num, exp=exp,
-    )  # fmt: skip
+    return Newcomer(a, b, action, weight, np.full(k, p, dtype=float), np.full(k, eps, dtype=float),
+                    np.full(k, fit, dtype=float), asz)  # fmt: skip
+
+
+def add(core, condition, action=0, weight=0, p=0.0, eps=0.0, fit=0.01, num=1, exp=0, asz=1.0, ts=0):
+    """Add a classifier (see :func:`newcomer`) with numerosity ``num``, experience ``exp``, stamp ``ts``."""
+    new = newcomer(core, condition, action, weight, p, eps, fit, asz)
+    return core.pop.add(new, ts=ts, num=num, exp=exp)
 
 
 # ---------------------------------------------------------------------------------------------- matching
@@ -160,28 +165,29 @@ def test_covering_respects_theta_mna_and_p_hash(path):
     assert all(core.rep.text(core.pop.cond_a[s], core.pop.cond_b[s]) == "###" for s in idx)
 
 
-def test_covering_picks_a_missing_action_and_hash_per_bit():
+def test_covering_picks_a_missing_action_and_hash_per_bit(path):
     """Scripted draws: first the action, int(0.75 * 2) = 1: the 2nd missing one; then bits 0 and 2 get
     '#' (draws below P# = 0.5)."""
-    rng = ScriptedRNG(randoms=[0.75, 0.1, 0.9, 0.2])
-    core = make_core(
-        spaces.MultiBinary(3), n_actions=3, config=XCSConfig(n=100, p_hash=0.5, theta_mna=2), rng=rng
-    )
+    core = make_core(spaces.MultiBinary(3), n_actions=3, config=XCSConfig(n=100, p_hash=0.5, theta_mna=2))
+    draws = script(core, 0.75, 0.1, 0.9, 0.2)
     add(core, "###", action=0)
     raw, x = core.encode(np.array([1, 1, 0]))
     idx = core.match_set(raw, x, cover=True)
     new = idx[-1]
     assert core.pop.action[new] == 2  # missing actions [1, 2], integers -> 1
     assert core.rep.text(core.pop.cond_a[new], core.pop.cond_b[new]) == "#1#"
+    assert draws.used() == 4
 
 
-def test_interval_covering_spread_and_clipping():
+def test_interval_covering_spread_and_clipping(path):
     """§4.2.2: l = x - R[0, s0], u = x + R[0, s0], clipped to the space; scripted spreads."""
     # Per attribute the lower then the upper spread, int(u * (s0 + 1)): lower (2, 0), upper (1, 3).
-    rng = ScriptedRNG(randoms=[0.5, 0.25, 0.0, 0.99])
-    core = make_core(spaces.MultiDiscrete([11, 10]), config=XCSConfig(n=100, s_0=3), rng=rng)
-    a, b = core.rep.cover(rng, np.array([1, 8]), 0.0, 3)
+    core = make_core(spaces.MultiDiscrete([11, 10]), config=XCSConfig(n=100, s_0=3))
+    draws = script(core, 0.5, 0.25, 0.0, 0.99)
+    cover = backend.pick(genes.cover_genes)(np.array([1, 8]), core.rep.record, core.prm, draws.ready())
+    a, b = core.rep.from_genes(cover)
     assert a.tolist() == [0, 8] and b.tolist() == [2, 9]  # 1-2 clipped to 0, 8+3 clipped to 9
+    assert draws.used() == 4
 
 
 # ---------------------------------------------------------------------------------------------- prediction
@@ -219,66 +225,55 @@ def test_moxcs_prediction_array_per_weight_and_objective(path):
 
 def test_normalised_scalarisation_eq_4_1():
     core = make_core(spaces.MultiBinary(2), weights=np.array([[0.5, 0.5]]), normalise=True)
-    core.lo, core.hi = np.array([-10.0, 0.0]), np.array([0.0, 100.0])
+    core.lo[:], core.hi[:] = [-10.0, 0.0], [0.0, 100.0]
     pa = np.array([[[-5.0, 50.0], [0.0, 0.0]]])
     assert core.scalarise(pa)[0].tolist() == pytest.approx([0.5 * 0.5 + 0.5 * 0.5, 0.5 * 1.0 + 0.0])
 
 
-@pytest.mark.parametrize("ops", ["python", "compiled"])
-def test_tchebycheff_scalarisation_prefers_a_concave_point(ops):
+def test_tchebycheff_scalarisation_prefers_a_concave_point(path):
     """Augmented Tchebycheff (``scalarisation="tchebycheff"``): -(max_o w_o (1 - x_o) + 0.01 sum_o (1 - x_o))
     on the normalised vectors. On the concave front A = (10, 0), B = (4, 4), C = (0, 10) (range [0, 10]),
     no linear weight prefers B; (0.5, 0.5) in Tchebycheff does."""
-    from agents.lcs import steps
-
-    module = steps.PYTHON if ops == "python" else steps.COMPILED
+    scalarise, best = backend.pick(steps.scalarise), backend.pick(steps.best)
     pa = np.array([[[10.0, 0.0], [4.0, 4.0], [0.0, 10.0]]] * 2)
     weights = np.array([[0.5, 0.5], [0.9, 0.1]])
     lo, hi = np.array([0.0, 0.0]), np.array([10.0, 10.0])
-    linear = module.scalarise(pa, weights, lo, hi, True, False)
+    linear = scalarise(pa, weights, lo, hi, True, False)
     assert linear[0].tolist() == pytest.approx([0.5, 0.4, 0.5])
-    tch = module.scalarise(pa, weights, lo, hi, True, True)
+    tch = scalarise(pa, weights, lo, hi, True, True)
     assert tch[0].tolist() == pytest.approx([-(0.5 + 0.01), -(0.3 + 0.012), -(0.5 + 0.01)])
     assert tch[1].tolist() == pytest.approx([-(0.1 + 0.01), -(0.54 + 0.012), -(0.9 + 0.01)])
-    assert int(module.best(tch[0])) == 1 and int(module.best(tch[1])) == 0
-    # The core's Python helper (explain, targets, act) agrees with the kernel.
+    assert int(best(tch[0])) == 1 and int(best(tch[1])) == 0
+    # The core's helper (explain, targets, act) agrees with the kernel.
     core = make_core(
         spaces.MultiBinary(2), n_actions=3, config=MOXCSConfig(n=100, scalarisation="tchebycheff"),
         weights=weights, neighbours=np.array([[0, 1], [1, 0]]), normalise=True,
     )  # fmt: skip
-    core.lo, core.hi = lo, hi
+    core.lo[:], core.hi[:] = lo, hi
     np.testing.assert_allclose(core.scalarise(pa), tch)
 
 
-@pytest.mark.parametrize("ops", ["python", "compiled"])
-def test_accrued_reward_steers_the_tchebycheff_choice(ops):
+def test_accrued_reward_steers_the_tchebycheff_choice(path):
     """``accrued``: the kernel ranks ``acc + gamma^t v``. On the concave front A = (10, 0), B = (4, 4),
     C = (0, 10) (range [0, 10]) weight (0.5, 0.5) takes B from the start; with (6, 0) already collected
     the episode's returns are A (16, 0), B (10, 4), C (6, 10), whose shortfalls (-0.6, 1), (0, 0.6),
     (0.4, 0) make C the Tchebycheff choice. Without the flag the accrued reward is ignored."""
-    from agents.lcs import steps
-
-    module = steps.PYTHON if ops == "python" else steps.COMPILED
     weights, neighbours = np.array([[0.5, 0.5]]), np.zeros((1, 1), dtype=np.int64)
     chosen = {}
     for accrued in (False, True):
         cfg = MOXCSConfig(n=100, n_weights=1, n_neighbours=1, scalarisation="tchebycheff", accrued=accrued)
         core = make_core(spaces.MultiBinary(2), n_actions=3, config=cfg, weights=weights,
                          neighbours=neighbours, normalise=True)  # fmt: skip
-        core.lo, core.hi = np.array([0.0, 0.0]), np.array([10.0, 10.0])
+        core.lo[:], core.hi[:] = [0.0, 0.0], [10.0, 10.0]
         for action, p in enumerate([(10.0, 0.0), (4.0, 4.0), (0.0, 10.0)]):
-            add(core, "##", action=action, p=np.array(p), eps=np.zeros(2), fit=np.full(2, 0.5), exp=5)
+            add(core, "##", action=action, p=p, eps=0.0, fit=0.5, exp=5)
         raw, x = core.encode(np.array([0, 1]))
-        core.stream.refill(core.rng)
-        draws = core.stream.view() if module is steps.COMPILED else core.stream  # as each path reads them
         empty = np.zeros(0, dtype=np.int64)
+        none = Previous(empty, empty, np.zeros(2), empty, False)
+        core.begin_problem()
         for acc, disc in ((np.zeros(2), 1.0), (np.array([6.0, 0.0]), 1.0), (np.array([3.0, 0.0]), 0.5)):
-            action, a_set, _, done = module.step(
-                core.pop.kernel_view(), core._rep(), core._prm, draws, raw, core._x(x), 0, False, 0,
-                0.0, 0.9, True, 3, weights, neighbours, core.lo, core.hi, core.z_star, empty, empty,
-                np.zeros(2), empty, False, acc, disc,
-            )  # fmt: skip
-            assert done and core.pop.action[a_set].tolist() == [action]
+            action, a_set, _ = core.decide(Situation(raw, x, 0, False, 0, acc, disc), none)
+            assert core.pop.action[a_set].tolist() == [action]
             chosen[accrued, float(acc[0]), disc] = int(action)
     assert chosen[False, 0.0, 1.0] == chosen[False, 6.0, 1.0] == chosen[False, 3.0, 0.5] == 1
     # (3, 0) + 0.5 v: A (8, 0), B (5, 2), C (3, 5): shortfalls (0.2, 1), (0.5, 0.8), (0.7, 0.5) -> C.
@@ -380,8 +375,9 @@ def test_moxcs_update_uses_each_weights_target_and_normalised_error(path):
 
 
 # ---------------------------------------------------------------------------------------------- GA
-def test_roulette_selection_hand_values():
-    core = make_core(config=XCSConfig(n=100, selection="roulette"), rng=ScriptedRNG(randoms=[0.5, 0.2]))
+def test_roulette_selection_hand_values(path):
+    core = make_core(config=XCSConfig(n=100, selection="roulette"))
+    script(core, 0.5, 0.2)
     a = add(core, "###", fit=1.0)
     b = add(core, "1##", fit=3.0)
     pool = np.array([a, b])
@@ -389,56 +385,61 @@ def test_roulette_selection_hand_values():
     assert core.select_offspring(pool) == a  # 0.2 * 4 = 0.8 < 1
 
 
-def test_tournament_selection_hand_values():
+def test_tournament_selection_hand_values(path):
     """tau = 0.5: a classifier of numerosity n enters with 1 - 0.5 ** n; best micro-fitness wins."""
     core = make_core(config=XCSConfig(n=100, selection="tournament", tau=0.5))
     a = add(core, "###", fit=0.9, num=3)  # micro 0.3, enters with 0.875
     b = add(core, "1##", fit=0.4, num=1)  # micro 0.4, enters with 0.5
     pool = np.array([a, b])
-    core.rng = ScriptedRNG(randoms=[0.8, 0.4])
+    script(core, 0.8, 0.4)
     assert core.select_offspring(pool) == b
-    core.rng = ScriptedRNG(randoms=[0.8, 0.6])
+    script(core, 0.8, 0.6)
     assert core.select_offspring(pool) == a
-    core.rng = ScriptedRNG(randoms=[0.9, 0.6, 0.1, 0.9])  # nobody enters, then only a
-    assert core.select_offspring(pool) == a
+    draws = script(core, 0.9, 0.6, 0.1, 0.9)  # nobody enters, then only a
+    assert core.select_offspring(pool) == a and draws.used() == 4
 
 
-def test_two_point_crossover_hand_values():
+def test_two_point_crossover_hand_values(path):
     g0, g1 = np.array([0, 0, 0, 0, 0]), np.array([1, 1, 1, 1, 1])
-    c0, c1 = two_point_crossover(g0, g1, 4, 1)
-    assert c0.tolist() == [0, 1, 1, 1, 0] and c1.tolist() == [1, 0, 0, 0, 1]
-    assert g0.tolist() == [0] * 5  # parents untouched
+    backend.pick(genes.crossover)(g0, g1, 4, 1)  # in place
+    assert g0.tolist() == [0, 1, 1, 1, 0] and g1.tolist() == [1, 0, 0, 0, 1]
 
 
-def test_interval_crossover_repairs_bounds():
+def test_interval_crossover_repairs_bounds(path):
     rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
     g0 = rep.genes(np.array([1, 2]), np.array([3, 4]))  # [1, 3, 2, 4]
     g1 = rep.genes(np.array([5, 0]), np.array([8, 9]))  # [5, 8, 0, 9]
-    c0, c1 = two_point_crossover(g0, g1, 1, 2)  # swap u_0
-    assert rep.repair(c0).tolist() == [1, 8, 2, 4]
-    assert rep.repair(c1).tolist() == [3, 5, 0, 9]  # l_0 = 5 > u_0 = 3: swapped back
+    backend.pick(genes.crossover)(g0, g1, 1, 2)  # swap u_0
+    for g in (g0, g1):
+        backend.pick(genes.repair)(g, rep.record)
+    assert g0.tolist() == [1, 8, 2, 4]
+    assert g1.tolist() == [3, 5, 0, 9]  # l_0 = 5 > u_0 = 3: swapped back
 
 
-def test_niche_mutation_ternary():
-    rep = Ternary(4, (4,))
-    genes = np.array([1, HASH, 0, HASH])
-    raw = np.array([1, 0, 0, 1])
-    out = rep.mutate(ScriptedRNG(randoms=[0.0, 0.0, 0.9, 0.9]), genes, raw, mu=0.5, s_0=0)
-    assert out.tolist() == [HASH, 0, 0, HASH]  # specified -> '#', '#' -> the niche's bit
+def mutated(rep, condition, raw, draws, **config):
+    """``condition`` (genes) after niche mutation with the scripted ``draws``, in the path in use."""
+    out = np.array(condition, dtype=np.int64)
+    prm = params(XCSConfig(**config), 2, 1, False, False)
+    backend.pick(genes.mutate)(out, np.array(raw), prm, draws.ready(), rep.record)
+    return out.tolist()
 
 
-def test_interval_mutation_keeps_niche_and_bounds():
+def test_niche_mutation_ternary(path):
+    draws = ScriptedDraws(0.0, 0.0, 0.9, 0.9)
+    out = mutated(Ternary(4, (4,)), [1, HASH, 0, HASH], [1, 0, 0, 1], draws, mu=0.5)
+    assert out == [HASH, 0, 0, HASH] and draws.used() == 4  # specified -> '#', '#' -> the niche's bit
+
+
+def test_interval_mutation_keeps_niche_and_bounds(path):
     rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False)
-    genes = np.array([2, 4, 5, 6])
-    raw = np.array([3, 5])
     # Per gene: the mutation draw, then (if below mu) the step int(u * 9) - 4: +2, -3, -4; gene 3 stays.
-    rng = ScriptedRNG(randoms=[0.0, 0.7, 0.0, 0.15, 0.0, 0.0, 0.9])
-    out = rep.mutate(rng, genes, raw, mu=0.5, s_0=4)
+    draws = ScriptedDraws(0.0, 0.7, 0.0, 0.15, 0.0, 0.0, 0.9)
+    out = mutated(rep, [2, 4, 5, 6], [3, 5], draws, mu=0.5, s_0=4)
     # l0 = 2 + 2 = 4 > x0 = 3 -> 3; u0 = 4 - 3 = 1 < x0 -> 3; l1 = 5 - 4 = 1; u1 unchanged 6
-    assert out.tolist() == [3, 3, 1, 6]
+    assert out == [3, 3, 1, 6] and draws.used() == 7
 
 
-def test_ga_children_hand_values():
+def test_ga_children_hand_values(path):
     """RUN GA: crossover averages p/eps/F of the parents, children get F * 0.1, n = 1, exp = 0."""
     cfg = XCSConfig(n=100, theta_ga=10, chi=1.0, mu=0.0, do_ga_subsumption=False, selection="roulette")
     core = make_core(spaces.MultiBinary(4), n_actions=2, config=cfg)
@@ -447,7 +448,7 @@ def test_ga_children_hand_values():
     core.t = 11
     # roulette: 0.1 -> a, 0.9 -> b; crossover draw 0.5 < chi; points x = int(0.2 * 5) = 1, y = int(0.99 * 5) = 4;
     # mutation draws (4 + action) per child.
-    core.rng = ScriptedRNG(randoms=[0.1, 0.9, 0.5, 0.2, 0.99] + [0.9] * 5 + [0.9] * 5)
+    draws = script(core, 0.1, 0.9, 0.5, 0.2, 0.99, *[0.9] * 5, *[0.9] * 5)
     core.run_ga(np.array([a, b]), np.array([1, 0, 1, 1]))
     pop = core.pop
     kids = [s for s in pop.active() if s not in (a, b)]
@@ -455,7 +456,7 @@ def test_ga_children_hand_values():
     assert texts == ["####", "10##"]  # genes 1..3 swapped: "1" + "0##" and "#" + "###"
     assert kids and all(pop.p[s, 0] == 15.0 and pop.eps[s, 0] == 2.0 for s in kids)
     assert all(pop.fit[s, 0] == pytest.approx(0.05) and pop.num[s] == 1 and pop.exp[s] == 0 for s in kids)
-    assert pop.ts[a] == 11 and pop.ts[b] == 11
+    assert pop.ts[a] == 11 and pop.ts[b] == 11 and draws.used() == 15
 
 
 @pytest.mark.parametrize(
@@ -470,7 +471,7 @@ def test_ga_children_hand_values():
         ("error", 0.0, [10.0, 20.0], [0.25, 0.25], [0.04, 0.06]),
     ],
 )
-def test_ga_child_initial_values(child_initial, chi, p, eps, fit):
+def test_ga_child_initial_values(child_initial, chi, p, eps, fit, path):
     """``child_initial``: the parents' averages (Butz & Wilson), thesis §5.4.1's ``ch_a`` (a child of
     crossover starts from eps_I and F_I), or §6.4's (every child starts from eps_I)."""
     cfg = XCSConfig(n=100, theta_ga=10, chi=chi, mu=1.0, do_ga_subsumption=False, selection="roulette",
@@ -482,8 +483,7 @@ def test_ga_child_initial_values(child_initial, chi, p, eps, fit):
     # roulette 0.1 -> a, 0.9 -> b; the crossover draw 0.5 (< chi 1, not < chi 0) and, after a crossover,
     # its two points; then each child's draws for mutation (mu = 1: the action always changes, so a
     # child never equals its parent and is inserted as a new classifier).
-    draws = [0.1, 0.9, 0.5] + ([0.2, 0.99] if chi else []) + [0.9] * 40
-    core.rng = ScriptedRNG(randoms=draws)
+    script(core, 0.1, 0.9, 0.5, *([0.2, 0.99] if chi else []), *[0.9] * 40)
     core.run_ga(np.array([a, b]), np.array([1, 0, 1, 1]))
     kids = [s for s in core.pop.active() if s not in (a, b)]
     assert len(kids) == 2
@@ -494,7 +494,7 @@ def test_ga_child_initial_values(child_initial, chi, p, eps, fit):
         XCSConfig(child_initial="reset")
 
 
-def test_ga_waits_for_theta_ga():
+def test_ga_waits_for_theta_ga(path):
     cfg = XCSConfig(n=100, theta_ga=10)
     core = make_core(config=cfg)
     a = add(core, "###", ts=5, num=2)
@@ -514,7 +514,7 @@ def test_deletion_vote_hand_values(path):
     # <F> = (0.01 + 0.8 + 0.01) / 4 = 0.205; slot 0 is experienced and below 0.1 * 0.205: vote
     # 10 * 0.205 / 0.01 = 205; slot 1: 10; slot 3 (inexperienced): 4. Total 219.
     for u, expected in [(0.0, 0), (205 / 219 - 1e-9, 0), (205.5 / 219, 1), (215.5 / 219, 3), (0.999999, 3)]:
-        assert kernels.deletion_slot(num, asz, exp, fit, 20, 0.1, u) == expected
+        assert backend.pick(kernels.deletion_slot)(num, asz, exp, fit, 20, 0.1, u) == expected
 
 
 def test_deletion_vote_of_a_vector_fitness_uses_its_mean(path):
@@ -525,7 +525,7 @@ def test_deletion_vote_of_a_vector_fitness_uses_its_mean(path):
     exp = np.array([30, 30], dtype=np.int64)
     fit = np.array([[0.02, 0.0], [1.6, 0.0]])
     for u, expected in [(269.9 / 280, 0), (270.1 / 280, 1)]:
-        assert kernels.deletion_slot(num, asz, exp, fit, 20, 0.1, u) == expected
+        assert backend.pick(kernels.deletion_slot)(num, asz, exp, fit, 20, 0.1, u) == expected
 
 
 def test_deletion_of_an_underflowed_fitness_does_not_divide_by_zero(path):
@@ -533,7 +533,7 @@ def test_deletion_of_an_underflowed_fitness_does_not_divide_by_zero(path):
     num = np.array([1, 1], dtype=np.int64)
     exp = np.array([30, 30], dtype=np.int64)
     fit = np.array([[0.5], [0.0]])
-    assert kernels.deletion_slot(num, np.ones(2), exp, fit, 20, 0.1, 0.5) == 1
+    assert backend.pick(kernels.deletion_slot)(num, np.ones(2), exp, fit, 20, 0.1, 0.5) == 1
 
 
 def test_high_water_mark_bounds_every_occupied_slot():
@@ -546,18 +546,19 @@ def test_high_water_mark_bounds_every_occupied_slot():
     assert add(core, "##1") == slots[-1]  # the lowest free slot is reused
 
 
-def test_delete_from_population_decrements_numerosity_first():
-    core = make_core(config=XCSConfig(n=3), rng=ScriptedRNG(randoms=[0.0, 0.0]))
+def test_delete_from_population_decrements_numerosity_first(path):
+    core = make_core(config=XCSConfig(n=3))
+    draws = script(core, 0.0, 0.0)
     a = add(core, "###", num=2, asz=1.0)
     add(core, "1##", num=2, asz=1.0)
     core.delete_from_population()  # 4 > 3: the first slice of the wheel is slot a
     assert core.pop.num[a] == 1 and core.pop.micro_size() == 3
-    core.delete_from_population()  # at the bound: nothing happens
-    assert core.pop.micro_size() == 3
+    core.delete_from_population()  # at the bound: nothing happens, no draw taken
+    assert core.pop.micro_size() == 3 and draws.used() == 1
     core.pop.num[a] = 2
-    core.rng = ScriptedRNG(randoms=[0.0])
+    script(core, 0.0)
     core.delete_from_population()
-    core.rng = ScriptedRNG(randoms=[0.0])
+    script(core, 0.0)
     core.pop.num[a] = 1
     add(core, "0##", num=1)
     core.delete_from_population()
@@ -565,7 +566,7 @@ def test_delete_from_population_decrements_numerosity_first():
 
 
 # ---------------------------------------------------------------------------------------------- subsumption
-def test_ga_subsumption_absorbs_child_into_parent():
+def test_ga_subsumption_absorbs_child_into_parent(path):
     cfg = XCSConfig(
         n=100, theta_ga=0, chi=0.0, mu=0.0, do_ga_subsumption=True, theta_sub=20, epsilon_0=0.5,
         selection="roulette",
@@ -576,12 +577,12 @@ def test_ga_subsumption_absorbs_child_into_parent():
     core.t = 10
     # roulette picks `general` twice; chi = 0: no crossover; no mutation: the children are copies of the
     # general parent, which subsumes neither (not more general than itself) -> identical: numerosity +1.
-    core.rng = ScriptedRNG(randoms=[0.1, 0.1, 0.9] + [0.9] * 4 + [0.9] * 4)
+    script(core, 0.1, 0.1, 0.9, *[0.9] * 4, *[0.9] * 4)
     core.run_ga(np.array([general, specific]), np.array([1, 0, 0]))
     assert core.pop.num[general] == 3 and core.pop.macro_size() == 2
     # Parents (specific, general): child 1 "10#" is absorbed by parent 2 "1##" (experienced, accurate,
     # more general); child 2 "1##" is subsumed by neither and is identical to parent 2: numerosity + 1.
-    core.rng = ScriptedRNG(randoms=[0.99, 0.1, 0.9] + [0.9] * 4 + [0.9] * 4)
+    script(core, 0.99, 0.1, 0.9, *[0.9] * 4, *[0.9] * 4)
     core.t = 100
     before = core.pop.num[general]
     core.run_ga(np.array([general, specific]), np.array([1, 0, 0]))
@@ -589,34 +590,29 @@ def test_ga_subsumption_absorbs_child_into_parent():
     assert core.pop.num[specific] == 1 and core.pop.macro_size() == 2
 
 
-def test_subsumption_needs_experience_and_accuracy():
+def test_subsumption_needs_experience_and_accuracy(path):
     core = make_core(config=XCSConfig(n=100, theta_sub=20, epsilon_0=0.5))
     s = add(core, "1##", eps=0.1, exp=20)
-    a, b = core.rep.from_genes(np.array([1, 0, HASH]))
-    assert not core.does_subsume(s, a, b, 0, 0)  # exp must exceed theta_sub
+    child = newcomer(core, "10#")
+    assert not core.does_subsume(s, child)  # exp must exceed theta_sub
     core.pop.exp[s] = 21
-    assert core.does_subsume(s, a, b, 0, 0)
-    assert not core.does_subsume(s, a, b, 1, 0)  # other action
+    assert core.does_subsume(s, child)
+    assert not core.does_subsume(s, child._replace(action=1))  # other action
+    assert not core.does_subsume(s, newcomer(core, "1##"))  # not more general than itself
     core.pop.eps[s] = 0.6
-    assert not core.does_subsume(s, a, b, 0, 0)  # inaccurate
+    assert not core.does_subsume(s, child)  # inaccurate
 
 
-def test_interval_is_more_general_is_containment():
-    # the operator subsumption runs (on both paths), thesis §4.2.2 (4): contains and differs
-    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False).kernel_rep()
-    for ops in (steps.PYTHON, steps.COMPILED):
-        assert ops.is_more_general(
-            np.array([0, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep
-        )
-        assert not ops.is_more_general(
-            np.array([1, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep
-        )
-        assert not ops.is_more_general(
-            np.array([2, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep
-        )
+def test_interval_is_more_general_is_containment(path):
+    # the operator subsumption runs, thesis §4.2.2 (4): contains and differs
+    rep = Interval(np.array([0, 0]), np.array([9, 9]), (2,), scalar=False).record
+    more_general = backend.pick(genes.is_more_general)
+    assert more_general(np.array([0, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep)
+    assert not more_general(np.array([1, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep)
+    assert not more_general(np.array([2, 2]), np.array([5, 6]), np.array([1, 2]), np.array([5, 6]), rep)
 
 
-def test_action_set_subsumption():
+def test_action_set_subsumption(path):
     cfg = XCSConfig(n=100, do_action_set_subsumption=True, theta_sub=20, epsilon_0=0.5)
     core = make_core(spaces.MultiBinary(3), config=cfg)
     general = add(core, "1##", p=5.0, eps=0.0, exp=30, num=2)
@@ -628,13 +624,12 @@ def test_action_set_subsumption():
 
 
 # ---------------------------------------------------------------------------------------------- numerosity
-def test_insert_identical_increments_numerosity():
+def test_insert_identical_increments_numerosity(path):
     core = make_core()
     s = add(core, "1#0")
-    a, b = core.rep.from_genes(np.array([1, HASH, 0]))
-    core.insert(a, b, 0, 0, np.zeros(1), np.zeros(1), np.full(1, 0.1), 1.0)
+    core.insert(newcomer(core, "1#0", fit=0.1))
     assert core.pop.num[s] == 2 and core.pop.macro_size() == 1
-    core.insert(a, b, 1, 0, np.zeros(1), np.zeros(1), np.full(1, 0.1), 1.0)  # other action: new
+    core.insert(newcomer(core, "1#0", action=1, fit=0.1))  # other action: new
     assert core.pop.macro_size() == 2 and core.pop.micro_size() == 3
 
 

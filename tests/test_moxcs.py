@@ -10,6 +10,7 @@ from gymnasium import spaces
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import MOXCS, MOXCSConfig
 from agents._pareto import non_dominated
+from agents.lcs.classifiers import Newcomer
 from agents.moxcs import evenly_spread_weights, neighbourhoods
 from mo_lcs_envs.evaluation import op_rate
 
@@ -136,10 +137,10 @@ def test_act_follows_the_scalarisation(scalarisation, expected):
     cfg = MOXCSConfig(n=100, n_weights=1, n_neighbours=1, scalarisation=scalarisation)
     agent = MOXCS(spaces.MultiBinary(2), spaces.Discrete(3), reward_dim=2, config=cfg, seed=0)
     core = agent.core
-    core.lo, core.hi = np.array([0.0, 0.0]), np.array([10.0, 10.0])
+    core.lo[:], core.hi[:] = [0.0, 0.0], [10.0, 10.0]
     for action, p in enumerate([(10.0, 0.0), (4.0, 4.0), (0.0, 10.0)]):
         a, b = core.rep.from_genes(np.array([2, 2]))  # '##'
-        core.pop.add(a, b, action, 0, np.array(p), np.zeros(2), np.full(2, 0.5), ts=0, asz=1.0, num=1, exp=5)
+        core.pop.add(Newcomer(a, b, action, 0, np.array(p), np.zeros(2), np.full(2, 0.5), 1.0), exp=5)
     assert agent.act(np.array([0, 1]), [0.5, 0.5]) in expected
     # With (6, 0) already collected, the episode's returns A (16, 0), B (10, 4), C (6, 10): Tchebycheff
     # now takes C; a linear preference is unchanged by a constant.

@@ -7,7 +7,6 @@ the prediction array. Everything else is here and in the core.
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from typing import Any, ClassVar
 
@@ -15,16 +14,12 @@ import numpy as np
 from gymnasium import spaces
 
 from agents import _checks as checks
-from agents import _loading as loading
-from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
+from agents._persistence import load_npz, save_npz, space_from_spec
 from agents.history import History, after_problem
-from agents.lcs import backend
+from agents.lcs import backend, files
 from agents.lcs.conditions import representation_for
-from agents.lcs.core import ClassifierSystem
-from agents.lcs.population import FIELDS
+from agents.lcs.core import ClassifierSystem, Weighting
 from agents.lcs.tables import Explanation, RuleTable
-
-VERSION = 2  # 2: the operators draw from blocks of uniforms, saved with the agent
 
 
 def action_names_of(space: spaces.Discrete, names: Any = None) -> tuple[str, ...]:
@@ -37,7 +32,21 @@ def action_names_of(space: spaces.Discrete, names: Any = None) -> tuple[str, ...
 
 
 class LCSAgent:
-    """Shared machinery of the LCS agents; not used directly."""
+    """Shared machinery of the LCS agents; not used directly.
+
+    Every LCS agent is built from the same arguments:
+
+    Args:
+        observation_space: ``MultiBinary`` or binary ``Box`` (ternary conditions), ``MultiDiscrete``,
+            integer ``Box`` or ``Discrete`` (interval conditions, thesis §4.2.2); anything else is a
+            ``TypeError``.
+        action_space: ``Discrete``.
+        reward_dim: the number of objectives ``m`` (not for the scalar ``XCS``).
+        config: the agent's config (its defaults if omitted).
+        seed: seeds the agent's one ``np.random.Generator``.
+        action_names: names shown by ``rules()``/``explain()``; by default read from the env's
+            ``action_names`` attribute when it has one, else the action numbers.
+    """
 
     config_class: ClassVar[type]
     kind: ClassVar[str]
@@ -74,12 +83,7 @@ class LCSAgent:
         self._names_given = action_names is not None
         self.rng = np.random.default_rng(seed)
         self.core = self.core_class(
-            representation_for(observation_space),
-            int(action_space.n),
-            *self._weights(),
-            config,
-            self.rng,
-            **self._normalisation(),
+            representation_for(observation_space), int(action_space.n), config, self.rng, self._weighting()
         )
         # Covering fills every weight's match set with theta_mna actions, deleting down to N after each
         # new classifier: below that many, deletion undoes covering forever and learn() never returns.
@@ -102,10 +106,8 @@ class LCSAgent:
         return {"observation_space": self.observation_space, "action_space": self.action_space, "kwargs": kwargs}
 
     # hooks for the subclasses
-    def _weights(self) -> tuple[np.ndarray, np.ndarray]:
-        raise NotImplementedError
-
-    def _normalisation(self) -> dict[str, bool]:
+    def _weighting(self) -> Weighting:
+        """The weight vectors the classifiers serve and how payoffs are normalised."""
         raise NotImplementedError
 
     @property
@@ -244,86 +246,27 @@ class LCSAgent:
 
         The file holds the config, the spaces, the population, the time, the payoff ranges and the state
         of the random generator, so ``load`` gives an agent that acts and goes on learning exactly as
-        this one would.
+        this one would (:mod:`agents.lcs.files`).
         """
-        core = self.core
-        meta = {
-            "version": VERSION,
-            "agent": type(self).__name__,
-            "config": dataclasses.asdict(self.config),
-            "observation_space": space_spec(self.observation_space),
-            "action_space": space_spec(self.action_space),
-            "reward_dim": self.reward_dim,
-            "seed": self.seed,
-            "action_names": list(self.action_names),
-            "names_given": self._names_given,
-            "t": core.t,
-            "next_uid": core.pop.next_uid,
-            "rng": self.rng.bit_generator.state,
-        }
-        arrays = {f"pop_{name}": value for name, value in core.pop.arrays().items()}
-        arrays.update(
-            lo=core.lo, hi=core.hi, z_star=core.z_star, weights=core.weights, neighbours=core.neighbours,
-            uniforms=core.stream.buf, uniforms_used=core.stream.pos,
-        )  # fmt: skip
-        arrays.update({f"extra_{name}": value for name, value in self._save_extra().items()})
-        save_npz(path, meta, arrays)
+        save_npz(path, *files.contents(self))
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Any:
         """Read an agent written by ``save``; a truncated, foreign or other-agent file is a ``ValueError``."""
-        meta, arrays = load_npz(path, cls.__name__, VERSION)
+        meta, arrays = load_npz(path, cls.__name__, files.VERSION)
         try:
             agent = cls._rebuild(meta)
             agent._check_file(meta, arrays)  # every index, count and value, before any kernel runs
-            core = agent.core
-            core.pop.restore({name: arrays[f"pop_{name}"] for name in FIELDS}, meta["next_uid"])
-            core.t = int(meta["t"])
-            core.lo, core.hi, core.z_star = (np.array(arrays[n], dtype=np.float64) for n in ("lo", "hi", "z_star"))
-            core.stream.buf[:] = arrays["uniforms"]
-            core.stream.pos[:] = arrays["uniforms_used"]
-            loading.generator_state(agent.rng, meta["rng"])
-            agent._load_extra({n[6:]: v for n, v in arrays.items() if n.startswith("extra_")})
+            files.restore(agent, meta, arrays)
         except (KeyError, TypeError, ValueError, OverflowError) as exc:
             raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
         return agent
 
     def _check_file(self, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
         """Check a loaded file's population and state against this agent (built from the file's config
-        and spaces): dtypes, shapes, every index within its array, counts within the bound ``N``."""
-        core, pop = self.core, self.core.pop
-        t = loading.number(meta, "t", 0)
-        next_uid = loading.number(meta, "next_uid", 1)
-        rows = arrays.get("pop_num", np.zeros(0)).shape[0] if np.ndim(arrays.get("pop_num")) == 1 else -1
-        loading.require(1 <= rows <= pop.capacity_max, f"saved population has {rows} slots, not 1 to {pop.capacity_max}")
-        cond_kind = "int"
-        width = (rows, pop.cond_width)
-        for name in ("cond_a", "cond_b"):
-            field = loading.array(arrays, f"pop_{name}", cond_kind, width)
-            loading.require(field.dtype == pop.cond_dtype, f"saved field 'pop_{name}' has dtype {field.dtype}, expected {np.dtype(pop.cond_dtype)}")
-        num = loading.array(arrays, "pop_num", "int", (rows,), low=0, high=self.config.n)
-        loading.require(int(num.sum()) <= self.config.n, f"saved numerosities sum to {int(num.sum())}, above N = {self.config.n}")
-        live = num > 0
-        loading.array(arrays, "pop_action", "int", (rows,), low=0, below=core.n_actions)
-        loading.array(arrays, "pop_weight", "int", (rows,), low=0, below=core.n_weights)
-        loading.array(arrays, "pop_exp", "int", (rows,), low=0)
-        loading.array(arrays, "pop_ts", "int", (rows,), low=0, high=t)
-        loading.array(arrays, "pop_asz", "float", (rows,), low=0.0)
-        loading.array(arrays, "pop_p", "float", (rows, core.k))
-        loading.array(arrays, "pop_eps", "float", (rows, core.k), low=0.0)
-        loading.array(arrays, "pop_fit", "float", (rows, core.k), low=0.0)
-        uid = loading.array(arrays, "pop_uid", "int", (rows,), low=0, below=next_uid)
-        loading.require(bool((uid[live] > 0).all()) and not uid[~live].any(), "saved field 'pop_uid' has a zero uid on a classifier or a uid on a free slot")
-        loading.require(np.unique(uid[live]).size == int(live.sum()), "saved field 'pop_uid' repeats a uid")
-        core.rep.check_conditions(arrays["pop_cond_a"][live], arrays["pop_cond_b"][live])
-        for name in ("lo", "hi", "z_star"):  # +-inf until the first payoff of an objective is seen
-            loading.array(arrays, name, "float", (core.k,), infinite=True)
-        for name, own in (("weights", core.weights), ("neighbours", core.neighbours)):
-            saved = loading.array(arrays, name, "float" if name == "weights" else "int", own.shape)
-            loading.require(np.array_equal(saved, own), f"saved field {name!r} differs from the config's {name}")
-        loading.array(arrays, "uniforms", "float", core.stream.buf.shape, low=0.0, below=1.0)
-        loading.array(arrays, "uniforms_used", "int", (1,), low=0, high=core.stream.buf.shape[0])
-        self._check_extra({n[6:]: v for n, v in arrays.items() if n.startswith("extra_")}, uid[live], next_uid)
+        and spaces), then what a subclass saved besides (:meth:`_check_extra`)."""
+        uids, next_uid = files.check(self, meta, arrays)
+        self._check_extra({n[6:]: v for n, v in arrays.items() if n.startswith("extra_")}, uids, next_uid)
 
     def _check_extra(self, arrays: dict[str, np.ndarray], uids: np.ndarray, next_uid: int) -> None:
         """Check what :meth:`_save_extra` wrote (``uids``: the classifiers' uids); nothing here."""

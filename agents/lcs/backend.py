@@ -1,27 +1,40 @@
-"""Choice of the compiled (numba) or pure-numpy path for the hot loops of the classifier-system core.
+"""The one switch between the compiled (numba) and the pure-numpy path, for every agent of the package.
 
-The numba path is selected when numba imports and ``MO_LCS_NO_NUMBA`` is not set to a true value
-(``1``, ``true``, ``yes``, ``on``). Without numba the numpy path is used and one warning says so. Both paths
-compute every quantity in the same order, so the same seed gives the same learning curve on either, and
-an agent may move from one to the other between two problems without changing its results.
+**The choice**, made once at import: the numba path when numba imports and ``MO_LCS_NO_NUMBA`` is not set
+to a true value (``1``, ``true``, ``yes``, ``on``), else the numpy path (one warning says so when numba is
+missing). :func:`name` reports it as ``"numba"`` or ``"numpy"``, for the classifier systems and the
+tabular agents alike. Both paths compute every quantity in the same order, so a seed gives the same
+learning curve on either.
+
+**One source, two paths.** An operator of the classifier-system core is a plain function marked
+:func:`kernel`: Python runs it as it is, numba compiles it wherever compiled code calls it (numba's
+``register_jitable``). A primitive whose fast form differs (a vectorised numpy expression for Python, a
+loop for numba) has its loop marked :func:`loop_of` the numpy function (numba's ``overload``): compiled
+code calls the loop, Python the expression. :func:`pick` gives the form of a kernel in use right now:
+the function itself, or its compiled dispatcher (:func:`compiled`, cached on disk by numba). The tabular
+agents' kernels are :func:`jit`: compiled at first call on the numba path, plain Python otherwise.
+
+**A fresh cache.** numba checks a cached function against its own source file only, so an edit to a
+primitive in another file would be served stale. Every cached function of this package is stamped
+instead with a digest of all the package's source files (:class:`_PackageSources`): any edit recompiles.
 
 **Compiling in the background.** numba needs about a minute on two cores to compile the core's operators
-the first time (afterwards they load from numba's on-disk cache in a second or two). So that a first
-``learn()`` does not wait for it, the first LCS agent of a process whose compiled kernels are not cached
-yet starts one helper process (:mod:`agents.lcs._warmup`) that builds the same agent on a synthetic env
-of the same spaces, compiles everything it calls into numba's cache, and leaves a marker beside that
-cache. Until the helper is done the agents run on the numpy path; an agent checks at the start of each
-problem and moves to the compiled path once it is (:func:`refresh`). The helper writes nothing but
-numba's cache and its marker; it finishes its compile even if the process that started it ends first, so
-the next run starts compiled. Concurrent helpers (parallel benchmark workers) take turns on a lock, and
-the second finds the cache warm. numba caches beside the package when that folder is writable and in
-the user's cache folder otherwise (``NUMBA_CACHE_DIR`` overrides both). :func:`wait_compiled` blocks
-until the compiled path is in use (timing benchmarks call it first); :func:`use_numba` switches at run
-time, compiling in the process if need be (the tests compare the two paths in one process).
+the first time (afterwards they load from its cache in a second or two). So that a first ``learn()`` does
+not wait, the first LCS agent of a process whose kernels are not cached starts one helper process
+(:mod:`agents.lcs._warmup`) that builds the same agent on a synthetic env of the same spaces, compiles
+everything it calls into numba's cache and leaves a marker beside it. Until then the agents run on the
+numpy path; an agent checks at the start of each problem and moves to the compiled path once the helper
+is done (:func:`refresh`). The helper writes nothing but the cache and its marker, and finishes even if
+the process that started it ends first. Concurrent helpers take turns on a lock, and the second finds
+the cache warm. numba caches beside the package when that folder is writable and in the user's cache
+folder otherwise (``NUMBA_CACHE_DIR`` overrides both). :func:`wait_compiled` blocks until the compiled
+path is in use (timing benchmarks call it first); :func:`use_numba` switches for a block, compiling in
+the process if need be (the tests compare the two paths in one process).
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import pickle
@@ -38,6 +51,8 @@ from typing import Any
 ENV_VAR = "MO_LCS_NO_NUMBA"
 CHILD_VAR = "MO_LCS_WARMUP_CHILD"
 """Set in the helper process: it compiles in place instead of starting a helper of its own."""
+PACKAGE = Path(__file__).resolve().parents[1]
+"""The ``agents`` package folder: its sources are what the compiled code depends on."""
 
 try:
     import numba as _numba
@@ -46,28 +61,22 @@ except ImportError:  # pragma: no cover - exercised only where numba is absent
 
 NUMBA_AVAILABLE = _numba is not None
 _disabled = os.environ.get(ENV_VAR, "").strip().lower() in {"1", "true", "yes", "on"}
-_in_child = os.environ.get(CHILD_VAR) == "1"
 _state = {
     "numba": NUMBA_AVAILABLE and not _disabled,  # the path selected
-    "forced": _in_child,  # compile in this process on first use (use_numba(True), the helper)
+    "forced": os.environ.get(CHILD_VAR) == "1",  # compile in this process on first use (use_numba, helper)
     "ready": False,  # every helper started by this process has filled the cache
 }
 _helpers: dict[str, Any] = {}  # key -> "ready" | "failed" | subprocess.Popen
+_loops: dict[Callable[..., Any], Callable[..., Any]] = {}  # numpy form -> its compiled loop
+_dispatchers: dict[Callable[..., Any], Any] = {}
 
 if not NUMBA_AVAILABLE and not _disabled:  # pragma: no cover
     warnings.warn(
-        "numba is not installed: the classifier-system agents use their pure-numpy path "
-        "(install mo-lcs-envs[fast] for the compiled one)",
+        "numba is not installed: the agents use their pure-numpy path (install mo-lcs-envs[fast] for the "
+        "compiled one)",
         RuntimeWarning,
         stacklevel=2,
     )
-
-
-def jit(function: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` when numba is importable, else the function unchanged (never called)."""
-    if _numba is None:  # pragma: no cover
-        return function
-    return _numba.njit(cache=True, nogil=True)(function)
 
 
 def numba_selected() -> bool:
@@ -81,14 +90,59 @@ def numba_enabled() -> bool:
 
 
 def name() -> str:
-    """``"numba"`` or ``"numpy"``: the path selected (the numba path runs on numpy while it compiles)."""
+    """``"numba"`` or ``"numpy"``: the path selected (the LCS agents run on numpy while it compiles)."""
     return "numba" if _state["numba"] else "numpy"
+
+
+# ------------------------------------------------------------------------------------------ one source
+def kernel(function: Callable[..., Any]) -> Callable[..., Any]:
+    """Mark an operator that compiled code may call: returned unchanged, so Python runs it as it is."""
+    if _numba is not None:
+        from numba.extending import register_jitable
+
+        register_jitable(function)
+    return function
+
+
+def loop_of(numpy_form: Callable[..., Any]) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Mark ``loop`` as the compiled form of the primitive ``numpy_form`` (same arguments, same result)."""
+
+    def register(loop: Callable[..., Any]) -> Callable[..., Any]:
+        _loops[numpy_form] = loop
+        if _numba is not None:
+            from numba.extending import overload
+
+            overload(numpy_form, strict=False)(lambda *args: loop)
+        return loop
+
+    return register
+
+
+def compiled(function: Callable[..., Any]) -> Any:
+    """The numba dispatcher of a kernel (of its loop, for a primitive), made once and cached on disk."""
+    dispatcher = _dispatchers.get(function)
+    if dispatcher is None:
+        if _numba is None:
+            raise RuntimeError("numba is not installed, so no kernel can be compiled")
+        dispatcher = _dispatchers[function] = _numba.njit(cache=True, nogil=True)(_loops.get(function, function))
+    return dispatcher
+
+
+def pick(function: Callable[..., Any]) -> Any:
+    """The form of a kernel in use right now: compiled on the numba path once compiled, else Python."""
+    return compiled(function) if numba_enabled() else function
+
+
+def jit(function: Callable[..., Any]) -> Callable[..., Any]:
+    """A tabular agent's kernel: its numba dispatcher on the numba path (compiled at first call, in this
+    process: these are small), the function unchanged on the numpy path."""
+    return compiled(function) if _state["numba"] else function
 
 
 @contextmanager
 def use_numba(flag: bool) -> Iterator[None]:
     """Run a block on the compiled (``True``, compiled in this process if not cached) or the numpy
-    (``False``) path, then restore the choice."""
+    (``False``) path, then restore the choice. The tabular agents keep the path chosen at import."""
     if flag and not NUMBA_AVAILABLE:
         raise RuntimeError("numba is not installed, so its path cannot be selected")
     previous = dict(_state)
@@ -100,34 +154,81 @@ def use_numba(flag: bool) -> Iterator[None]:
         _state.update(previous)
 
 
-# ---------------------------------------------------------------------------------- background compile
-def _fingerprint(key: str) -> str:
-    """What the compiled code depends on: the key, the interpreter, numba and every agents source file."""
-    digest = hashlib.sha256(key.encode())
-    digest.update(f"{sys.version}|{getattr(_numba, '__version__', '')}|{sys.platform}".encode())
-    root = Path(__file__).resolve().parents[1]
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode())
+# ------------------------------------------------------------------------------------------ the cache
+@functools.lru_cache(maxsize=1)
+def sources_digest() -> str:
+    """SHA-256 over the relative path and bytes of every ``.py`` file of the package, read once."""
+    digest = hashlib.sha256()
+    for path in sorted(PACKAGE.rglob("*.py")):
+        digest.update(path.relative_to(PACKAGE).as_posix().encode())
         digest.update(path.read_bytes())
-    return digest.hexdigest()[:24]
+    return digest.hexdigest()
+
+
+def _install_cache_stamp() -> None:
+    """Put :class:`_PackageSources` first among numba's cache locators (numba ships no public hook)."""
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+
+    class _PackageSources(caching._CacheLocator):
+        """numba's own choice of cache folder for a function of this package, with a freshness stamp over
+        all the package's sources instead of the function's own file."""
+
+        def __init__(self, inner: Any) -> None:
+            self._inner = inner
+
+        def ensure_cache_path(self) -> None:
+            self._inner.ensure_cache_path()
+
+        def get_cache_path(self) -> str:
+            return self._inner.get_cache_path()
+
+        def get_source_stamp(self) -> str:
+            return sources_digest()
+
+        def get_disambiguator(self) -> str:
+            return self._inner.get_disambiguator()
+
+        @classmethod
+        def from_function(cls, py_func: Any, py_file: str) -> Any:
+            if not Path(py_file).resolve().is_relative_to(PACKAGE):
+                return None
+            for other in impl._locator_classes:
+                inner = None if other is cls else other.from_function(py_func, py_file)
+                if inner is not None:
+                    return cls(inner)
+            return None
+
+    if not any(c.__name__ == "_PackageSources" for c in impl._locator_classes):
+        impl._locator_classes.insert(0, _PackageSources)
+
+
+if _numba is not None:
+    _install_cache_stamp()
 
 
 def _cache_folder() -> Path | None:
-    """The folder numba caches the operators in (its own choice of locator), or None if it has none."""
+    """The folder numba caches the core's operators in, or None if it has none."""
     from agents.lcs import steps
 
     try:
-        return Path(steps.COMPILED.step._cache._cache_path)
+        return Path(compiled(steps.step_from_python)._cache._cache_path)
     except AttributeError:  # pragma: no cover - a numba without that attribute: no marker, always compile
         return None
 
 
 def marker_path(key: str) -> Path | None:
-    """The file the helper writes once the compiled kernels for ``key`` are in numba's cache."""
+    """The file the helper writes once the compiled kernels for ``key`` are in numba's cache: named by
+    the key, the interpreter, numba and the package's sources."""
     folder = _cache_folder()
-    return None if folder is None else folder / f"mo-lcs-compiled-{_fingerprint(key)}.ok"
+    if folder is None:
+        return None
+    stamp = f"{key}|{sys.version}|{getattr(_numba, '__version__', '')}|{sys.platform}|{sources_digest()}"
+    return folder / f"mo-lcs-compiled-{hashlib.sha256(stamp.encode()).hexdigest()[:24]}.ok"
 
 
+# ------------------------------------------------------------------------------------ background compile
 def prepare(agent: Any) -> None:
     """Make sure the compiled kernels ``agent`` needs are, or are being, compiled into numba's cache.
 
@@ -137,27 +238,22 @@ def prepare(agent: Any) -> None:
         return
     space = agent.observation_space
     key = f"{type(agent).__module__}.{type(agent).__qualname__}|{type(space).__name__}|{space.dtype}"
-    if key in _helpers:
-        refresh()
-        return
-    marker = marker_path(key)
-    if marker is not None and marker.exists():
-        _helpers[key] = "ready"
-    else:
-        _helpers[key] = _start_helper(agent, key)
+    if key not in _helpers:
+        marker = marker_path(key)
+        _helpers[key] = "ready" if marker is not None and marker.exists() else _start_helper(agent, key)
     refresh()
 
 
 def _start_helper(agent: Any, key: str) -> Any:
     request = {"key": key, "class": (type(agent).__module__, type(agent).__qualname__), **agent._rebuild_args()}
-    log = tempfile.TemporaryFile()
+    log = tempfile.TemporaryFile()  # noqa: SIM115 - the helper writes it until refresh() reads and closes it
     helper = subprocess.Popen(
         [sys.executable, "-m", "agents.lcs._warmup"],
         stdin=subprocess.PIPE,
         stdout=subprocess.DEVNULL,
         stderr=log,
         env={**os.environ, CHILD_VAR: "1"},
-        cwd=Path(__file__).resolve().parents[2],  # import this very package, wherever the caller runs
+        cwd=PACKAGE.parent,  # import this very package, wherever the caller runs
     )
     assert helper.stdin is not None
     try:

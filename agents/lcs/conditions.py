@@ -1,8 +1,9 @@
 """Classifier conditions: ternary bit-planes for binary observations, min-max intervals for integers.
 
-A representation turns the observation space into a condition encoding and owns the operators that
-depend on it: covering, matching, the genes the GA works on (crossover, niche mutation), the
-more-general test of subsumption, and the readable form of ``rules()``.
+A representation turns the observation space into a condition encoding: the observation in the form
+matching compares, the genes the operators of :mod:`agents.lcs.genes` work on (its
+:class:`~agents.lcs.records.Representation` record), the check of a loaded population's conditions,
+and the readable form of ``rules()``.
 
 - :class:`Ternary` (``MultiBinary``, binary ``Box``): ``{0, 1, #}`` per bit, stored as two bit-planes
   packed in ``uint64`` words, ``care`` (1 = the bit is specified) and ``value`` (the specified bit); a
@@ -21,18 +22,10 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from agents.lcs import kernels, steps
+from agents.lcs.genes import HASH
+from agents.lcs.records import Representation
 
-HASH = steps.HASH  # the gene of a don't-care bit '#'
 _NO_BOUNDS = np.zeros(1, dtype=np.int64)
-
-
-def _operator_params(p_hash: float = 0.0, mu: float = 0.0, s_0: int = 0) -> np.ndarray:
-    prm = np.zeros(steps.N_PARAMS)
-    prm[steps.P_HASH], prm[steps.MU], prm[steps.S_0] = p_hash, mu, s_0
-    return prm
-
-
 _BIT = np.left_shift(np.uint64(1), np.arange(64, dtype=np.uint64))
 
 
@@ -54,6 +47,7 @@ class Ternary:
         self.width = self.n_words  # columns of each condition plane
         self.dtype = np.uint64
         self.n_genes = self.n_bits
+        self.record = Representation(True, self.n_genes, _NO_BOUNDS, _NO_BOUNDS)
 
     # -------------------------------------------------------------------------------- observations
     def raw(self, obs: Any) -> np.ndarray:
@@ -79,19 +73,10 @@ class Ternary:
         return bits.reshape(-1)[: self.n_bits].astype(np.int64)
 
     def encode(self, raw: np.ndarray) -> np.ndarray:
-        """What :meth:`match` compares against: the packed bits."""
-        return self.pack(raw)
+        """What matching compares against: the packed bits, as the int64 words the operators read."""
+        return self.pack(raw).view(np.int64)
 
-    # -------------------------------------------------------------------------------- operators
-    def match(self, a: np.ndarray, b: np.ndarray, num: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return kernels.match_ternary(a, b, num, x)
-
-    def cover(self, rng: np.random.Generator, raw: np.ndarray, p_hash: float, s_0: int):
-        """Butz & Wilson's covering: each bit becomes '#' with probability ``p_hash``, else the input bit
-        (the Python twin of the core's operator, ``agents.lcs.steps``)."""
-        genes = steps.PYTHON.cover_genes(raw, self.kernel_rep(), _operator_params(p_hash=p_hash), rng)
-        return self.from_genes(genes)
-
+    # -------------------------------------------------------------------------------- genes
     def genes(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The condition as one gene per bit: 0, 1 or ``HASH``."""
         care = self.unpack(a)
@@ -100,19 +85,6 @@ class Ternary:
     def from_genes(self, genes: np.ndarray):
         care = (genes != HASH).astype(np.int64)
         return self.pack(care), self.pack(np.where(care == 1, genes, 0))
-
-    def repair(self, genes: np.ndarray) -> np.ndarray:
-        return genes
-
-    def mutate(self, rng: np.random.Generator, genes: np.ndarray, raw: np.ndarray, mu: float, s_0: int):
-        """Niche mutation: with probability ``mu`` a bit flips between '#' and the niche's input bit."""
-        out = np.array(genes, dtype=np.int64)
-        steps.PYTHON.mutate(out, raw, _operator_params(mu=mu), rng, self.kernel_rep())
-        return out
-
-    def kernel_rep(self) -> tuple[Any, ...]:
-        """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
-        return (True, self.n_bits, _NO_BOUNDS, _NO_BOUNDS)
 
     def check_conditions(self, a: np.ndarray, b: np.ndarray) -> None:
         """A ``ValueError`` unless loaded conditions are ones this representation makes: no care bit
@@ -142,6 +114,7 @@ class Interval:
         self.width = self.n_attributes
         self.dtype = np.int64
         self.n_genes = 2 * self.n_attributes  # l_0, u_0, l_1, u_1, ...
+        self.record = Representation(False, self.n_genes, self.low, self.high)
 
     def raw(self, obs: Any) -> np.ndarray:
         x = np.asarray(obs).reshape(-1)
@@ -160,20 +133,8 @@ class Interval:
         return x.astype(np.int64)
 
     def encode(self, raw: np.ndarray) -> np.ndarray:
+        """What matching compares against: the integers themselves."""
         return raw
-
-    def match(self, a: np.ndarray, b: np.ndarray, num: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return kernels.match_interval(a, b, num, x)
-
-    def cover(self, rng: np.random.Generator, raw: np.ndarray, p_hash: float, s_0: int):
-        """Thesis §4.2.2 (1): ``l_i = x_i - R[0, s_0]``, ``u_i = x_i + R[0, s_0]``, clipped to the space
-        (per attribute, the lower spread is drawn first)."""
-        genes = steps.PYTHON.cover_genes(raw, self.kernel_rep(), _operator_params(s_0=s_0), rng)
-        return self.from_genes(genes)
-
-    def kernel_rep(self) -> tuple[Any, ...]:
-        """The representation as the tuple ``R`` of :mod:`agents.lcs.steps`."""
-        return (False, self.n_genes, self.low, self.high)
 
     def check_conditions(self, a: np.ndarray, b: np.ndarray) -> None:
         """A ``ValueError`` unless every loaded interval lies in the space, lower bound first."""
@@ -189,20 +150,6 @@ class Interval:
     def from_genes(self, genes: np.ndarray):
         pairs = genes.reshape(-1, 2)
         return pairs[:, 0].copy(), pairs[:, 1].copy()
-
-    def repair(self, genes: np.ndarray) -> np.ndarray:
-        """After crossover of bounds a lower bound may exceed its upper one: swap them back."""
-        out = np.array(genes, dtype=np.int64)
-        steps.PYTHON.repair(out, self.kernel_rep())
-        return out
-
-    def mutate(self, rng: np.random.Generator, genes: np.ndarray, raw: np.ndarray, mu: float, s_0: int):
-        """Thesis §4.2.2 (2): with probability ``mu`` a bound moves by ``+-R[0, s_0]``, staying in the
-        space and keeping the niche's input inside the interval (niche mutation). A moved bound's step is
-        drawn right after its own mutation draw."""
-        out = np.array(genes, dtype=np.int64)
-        steps.PYTHON.mutate(out, raw, _operator_params(mu=mu, s_0=s_0), rng, self.kernel_rep())
-        return out
 
     def text(self, a: np.ndarray, b: np.ndarray) -> str:
         """The condition as ``[l0,u0] [l1,u1]``; a full-range attribute reads ``#``."""

@@ -8,27 +8,46 @@ weight, normalised and scalarised (eq 4.1-4.2); every weight's action set is upd
 transition towards its own target; the GA of a weight draws its parents from the classifiers of the
 weight and its neighbours.
 
-The procedure names in the docstrings are Butz & Wilson's. All random numbers come from ``self.rng``
-(the operators' through blocks of uniform draws, ``steps.UniformStream``)
-in a fixed order, so a seed fixes the run on either kernel path (``agents.lcs.backend``).
+The procedure names in the docstrings are Butz & Wilson's. The operators run on the records of
+:mod:`agents.lcs.records`, in the form :func:`agents.lcs.backend.pick` gives (compiled or Python); every
+random number they use comes from ``self.draws``, blocks of ``self.rng``'s, in a fixed order, so a seed
+fixes the run on either path.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from agents.lcs import backend, kernels, steps
+from agents.lcs import backend, classifiers, ga, kernels, steps
 from agents.lcs.conditions import Interval, Ternary
 from agents.lcs.population import Population
+from agents.lcs.records import Objectives, Previous, Situation, UniformStream, params
 
 
-def two_point_crossover(g0: np.ndarray, g1: np.ndarray, x: int, y: int) -> tuple[np.ndarray, np.ndarray]:
-    """APPLY CROSSOVER (two-point): the genes from ``min(x, y)`` up to ``max(x, y)`` (exclusive) swap."""
-    c0, c1 = np.array(g0, dtype=np.int64), np.array(g1, dtype=np.int64)
-    steps.PYTHON.crossover(c0, c1, int(x), int(y))
-    return c0, c1
+class Weighting(NamedTuple):
+    """How a classifier system serves its objectives: the weight vectors, one row each, and each
+    weight's neighbourhood (itself included); whether the prediction arrays are normalised before they
+    are scalarised (MOXCS, eq 4.1) and the errors before the accuracy test (§4.2.1)."""
+
+    weights: np.ndarray
+    neighbours: np.ndarray
+    normalise: bool = False
+    normalise_errors: bool = False
+
+    @classmethod
+    def single(cls, k: int) -> Weighting:
+        """One weight, ``1 / k`` per objective, its own neighbourhood, raw payoffs (XCS, ParetoXCS)."""
+        return cls(np.full((1, k), 1.0 / k), np.zeros((1, 1), dtype=np.int64))
+
+
+_NO_SET = np.zeros(0, dtype=np.int64)
+
+
+def _int64(plane: np.ndarray) -> np.ndarray:
+    """A condition plane as the operators read it (ternary planes are uint64 bits)."""
+    return plane.view(np.int64) if plane.dtype == np.uint64 else plane
 
 
 class ClassifierSystem:
@@ -37,46 +56,46 @@ class ClassifierSystem:
     Args:
         rep: the condition representation of the observation space.
         n_actions: the size of the ``Discrete`` action space.
-        weights: ``(n_weights, k)`` weight vectors (``[[1.0]]`` for XCS).
-        neighbours: ``(n_weights, T)`` indices of each weight's neighbourhood, itself included.
         config: an ``XCSConfig`` or ``MOXCSConfig``.
         rng: the agent's generator.
-        normalise: normalise the prediction arrays before scalarising (MOXCS, eq 4.1) and the errors
-            before the accuracy test (§4.2.1); XCS uses raw payoffs.
+        weighting: the weights and normalisation (:class:`Weighting`).
     """
 
-    def __init__(
-        self,
-        rep: Ternary | Interval,
-        n_actions: int,
-        weights: np.ndarray,
-        neighbours: np.ndarray,
-        config: Any,
-        rng: np.random.Generator,
-        normalise: bool,
-        normalise_errors: bool,
-    ) -> None:
+    def __init__(self, rep: Ternary | Interval, n_actions: int, config: Any, rng: np.random.Generator,
+                 weighting: Weighting) -> None:  # fmt: skip
         self.rep = rep
         self.n_actions = int(n_actions)
-        self.weights = np.asarray(weights, dtype=np.float64)
-        self.neighbours = np.asarray(neighbours, dtype=np.int64)
-        self.n_weights, self.k = self.weights.shape
+        weights = np.asarray(weighting.weights, dtype=np.float64)
+        self.n_weights, self.k = weights.shape
         self.cfg = config
         self.rng = rng
-        self.stream = steps.UniformStream()  # the operators' uniform draws, in blocks of ``rng``'s
-        self.normalise = bool(normalise)
-        self.normalise_errors = bool(normalise_errors)
-        self.theta_mna = min(self.n_actions, config.theta_mna or self.n_actions)
+        self.draws = UniformStream(rng)  # the operators' uniform draws, in blocks of ``rng``'s
+        self.prm = params(config, self.n_actions, self.k, weighting.normalise, weighting.normalise_errors)
         self.pop = Population(rep.width, rep.dtype, self.k, config.n)
-        self._prm = steps.params(config, self.theta_mna, normalise_errors)
         self.t = 0  # Butz & Wilson's actual time: the number of explore steps so far
-        # Payoff range of each objective seen in the targets: normalises PA and errors (§4.2.1).
-        self.lo = np.full(self.k, np.inf)
-        self.hi = np.full(self.k, -np.inf)
-        # The MOEA/D reference point z* (§4.2.1 step 3): the best prediction seen per objective.
-        self.z_star = np.full(self.k, -np.inf)
+        # The payoff range seen in the targets (normalises PA and errors, §4.2.1), and the MOEA/D
+        # reference point z* (§4.2.1 step 3): the best prediction seen per objective.
+        self.objectives = Objectives(
+            weights, np.asarray(weighting.neighbours, dtype=np.int64), np.full(self.k, np.inf),
+            np.full(self.k, -np.inf), np.full(self.k, -np.inf),
+        )  # fmt: skip
+        self._plain = (tuple(rep.record), tuple(self.prm), tuple(self.objectives))
+        # the free slots a step may fill: covering every action of every weight, or a GA's children
+        self._room = max(self.n_weights * self.n_actions + 1, 2 * self.n_weights + 2)
+        self._step = steps.step_from_python  # the form of ``step`` the problem runs (``begin_problem``)
         self._encoded: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self.action_start = 0  # the env's first action (``Discrete.start``); set by the agent
+
+    @property
+    def theta_mna(self) -> int:
+        """The number of actions covering fills every weight's match set with."""
+        return self.prm.theta_mna
+
+    weights = property(lambda self: self.objectives.weights, doc="``(n_weights, k)`` weight vectors.")
+    neighbours = property(lambda self: self.objectives.neighbours, doc="Each weight's neighbourhood.")
+    lo = property(lambda self: self.objectives.lo, doc="The lowest payoff target seen per objective.")
+    hi = property(lambda self: self.objectives.hi, doc="The highest payoff target seen per objective.")
+    z_star = property(lambda self: self.objectives.z_star, doc="The MOEA/D reference point z*.")
 
     # ------------------------------------------------------------------------------ observations
     def encode(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -99,68 +118,38 @@ class ClassifierSystem:
     # ------------------------------------------------------------------------------ scales
     def payoff_range(self) -> np.ndarray:
         """``hi - lo`` of each objective's targets, 1 where none is known yet."""
-        span = self.hi - self.lo
-        return np.where(np.isfinite(span) & (span > 0), span, 1.0)
+        return ga.payoff_range(self.lo, self.hi)
 
     def error_scale(self) -> np.ndarray:
-        return self.payoff_range() if self.normalise_errors else np.ones(self.k)
-
-    # ------------------------------------------------------------------------------ kernels
-    def ops(self) -> Any:
-        """The sequential operators in use: compiled (numba path, a real ``np.random.Generator``) or the
-        Python twin (numpy path, or a scripted generator in the operator tests)."""
-        if backend.numba_enabled() and isinstance(self.rng, np.random.Generator):
-            return steps.COMPILED
-        return steps.PYTHON
-
-    def draws(self) -> Any:
-        """The uniform draws the operators read: the generator's current block (refilled when low) as
-        the compiled path reads it or as the Python one does; a scripted generator is read directly."""
-        if not isinstance(self.rng, np.random.Generator):
-            return self.rng
-        self.stream.refill(self.rng)
-        return self.stream.view() if self.ops() is steps.COMPILED else self.stream
-
-    def _rep(self) -> tuple[Any, ...]:
-        return self.rep.kernel_rep()
-
-    def _x(self, x: np.ndarray) -> np.ndarray:
-        return x.view(np.int64) if x.dtype == np.uint64 else x
-
-    def _scales(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.payoff_range(), self.error_scale()
+        """What each objective's error is divided by before the accuracy test."""
+        return ga.error_scale(self.objectives, self.prm)
 
     # ------------------------------------------------------------------------------ match set
     def match(self, x: np.ndarray) -> np.ndarray:
-        pop = self.pop
-        return self.rep.match(pop.cond_a, pop.cond_b, pop.num, x)
+        return backend.pick(classifiers.match)(self.pop.record, x, self.rep.record)
 
     def match_set(self, raw: np.ndarray, x: np.ndarray, cover: bool) -> np.ndarray:
         """GENERATE MATCH SET: the matching slots; with ``cover``, cover until every weight's match set
         advocates ``theta_mna`` actions, one covering classifier at a time, deleting after each."""
         if not cover:
             return self.match(x)
-        ops, rep, xv = self.ops(), self._rep(), self._x(x)
+        now = Situation(raw, x, self.t, True, 0, np.zeros(self.k), 1.0)
         while True:
             self.pop.ensure_room(self.n_weights * self.n_actions + 1)
-            idx, done = ops.match_cover(
-                self.pop.kernel_view(), raw, xv, self.t, self.n_weights, self.n_actions, self._prm,
-                self.draws(), rep,
-            )  # fmt: skip
+            idx, done = backend.pick(classifiers.match_cover)(
+                self.pop.record, self.rep.record, self.prm, self.draws.ready(), now, self.n_weights
+            )
             if done:
                 return idx
 
     # ------------------------------------------------------------------------------ prediction
     def prediction_array(self, idx: np.ndarray) -> np.ndarray:
         """``PA[w, a, o]``: fitness-weighted predictions of the match set (NaN: no classifier)."""
-        pop = self.pop
-        return kernels.prediction_array(
-            idx, pop.action, pop.weight, pop.p, pop.fit, self.n_weights, self.n_actions
-        )
+        return backend.pick(kernels.prediction_array)(self.pop.record, idx, self.n_weights, self.n_actions)
 
     def scalarise(self, pa: np.ndarray) -> np.ndarray:
         """``PA_lambda[w, a]``: each objective's array normalised to [0, 1] by the payoff range seen so far
-        (when ``normalise``), then scalarised by ``lambda^w``, linearly (eq 4.1) or by the augmented
+        (when normalising), then scalarised by ``lambda^w``, linearly (eq 4.1) or by the augmented
         Tchebycheff function (``scalarisation="tchebycheff"``): the operators' ``scalarise``."""
         return self._scalarised(pa, self.weights)
 
@@ -171,8 +160,8 @@ class ClassifierSystem:
     def _scalarised(self, pa: np.ndarray, weights: np.ndarray) -> np.ndarray:
         pa = np.ascontiguousarray(pa, dtype=np.float64)
         w = np.ascontiguousarray(weights, dtype=np.float64)
-        tcheby = bool(self._prm[steps.TCHEBY] > 0.0)
-        return self.ops().scalarise(pa, w, self.lo, self.hi, self.normalise, tcheby)
+        prm = self.prm
+        return backend.pick(steps.scalarise)(pa, w, self.lo, self.hi, prm.normalise, prm.tchebycheff)
 
     @staticmethod
     def best(values: np.ndarray) -> np.ndarray:
@@ -187,44 +176,45 @@ class ClassifierSystem:
             return
         np.minimum(self.lo, targets.min(axis=0), out=self.lo)
         np.maximum(self.hi, targets.max(axis=0), out=self.hi)
-        pop, cfg = self.pop, self.cfg
-        kernels.update_set(
-            idx, targets, pop.weight, pop.num, pop.exp, pop.p, pop.eps, pop.asz, pop.fit,
-            self.error_scale(), cfg.beta, cfg.alpha, cfg.epsilon_0, cfg.nu,
-        )  # fmt: skip
-        if cfg.do_action_set_subsumption:
+        backend.pick(kernels.update_set)(self.pop.record, idx, targets, self.error_scale(), self.prm)
+        if self.prm.do_action_set_subsumption:
             self.action_set_subsumption(idx)
 
-    def learn_set(self, idx: np.ndarray, uids: np.ndarray, targets: np.ndarray, raw: np.ndarray) -> None:
-        """One explore step's learning on the action set ``idx`` (its members still holding ``uids``):
-        UPDATE SET towards ``targets``, action-set subsumption if enabled, RUN GA; in one kernel call."""
+    def learn_set(self, learner: Previous, targets: np.ndarray) -> None:
+        """One explore step's learning on the action set of ``learner`` (its members still holding their
+        uids): UPDATE SET towards ``targets``, action-set subsumption if enabled, RUN GA; one call."""
         self.pop.ensure_room(2 * self.n_weights + 2)
-        self.ops().learn_set(
-            self.pop.kernel_view(), idx, uids, targets, raw, self.t, self._prm, self.draws(), self._rep(),
-            self.n_actions, self.weights, self.neighbours, self.lo, self.hi, self.z_star,
-        )  # fmt: skip
+        rep, prm, obj = self._plain
+        self.draws.ready()
+        backend.pick(steps.learn_set_from_python)(
+            self.pop.plain, rep, prm, self.draws.plain, obj, tuple(learner), targets, self.t
+        )
 
     # ------------------------------------------------------------------------------ subsumption
     def could_subsume(self, slot: int) -> bool:
         """COULD SUBSUME: experienced (``exp > theta_sub``) and accurate in every objective."""
-        return bool(self.ops().could_subsume(self.pop.kernel_view(), slot, self.error_scale(), self._prm))
+        return bool(
+            backend.pick(classifiers.could_subsume)(self.pop.record, slot, self.error_scale(), self.prm)
+        )
 
-    def does_subsume(self, slot: int, cond_a, cond_b, action: int, weight: int) -> bool:
+    def does_subsume(self, slot: int, new: classifiers.Newcomer) -> bool:
         """DOES SUBSUME: same action (and weight), could subsume, and more general."""
-        a, b, scale = self._x(cond_a), self._x(cond_b), self.error_scale()
-        ops, view = self.ops(), self.pop.kernel_view()
-        return bool(ops.does_subsume(view, slot, a, b, action, weight, scale, self._prm, self._rep()))
+        new = new._replace(cond_a=_int64(new.cond_a), cond_b=_int64(new.cond_b))
+        ok = backend.pick(classifiers.does_subsume)(
+            self.pop.record, slot, new, self.error_scale(), self.prm, self.rep.record
+        )
+        return bool(ok)
 
     def action_set_subsumption(self, idx: np.ndarray) -> None:
         """DO ACTION SET SUBSUMPTION within each weight's action set."""
-        self.ops().as_subsumption(
-            self.pop.kernel_view(), idx, self.error_scale(), self._prm, self.draws(), self._rep()
+        backend.pick(classifiers.as_subsumption)(
+            self.pop.record, idx, self.error_scale(), self.prm, self.draws.ready(), self.rep.record
         )
 
     # ------------------------------------------------------------------------------ GA
     def select_offspring(self, pool: np.ndarray) -> int:
         """SELECT OFFSPRING by roulette wheel on fitness, or by tournament on micro-fitness."""
-        return int(self.ops().select_offspring(self.pop.kernel_view(), pool, self._prm, self.draws()))
+        return int(backend.pick(ga.select_offspring)(self.pop.record, pool, self.prm, self.draws.ready()))
 
     def run_ga(self, idx: np.ndarray, raw: np.ndarray) -> None:
         """RUN GA in the action set ``idx`` (of the situation ``raw``), for every weight whose niche's mean
@@ -232,24 +222,20 @@ class ClassifierSystem:
         if idx.size == 0:
             return
         self.pop.ensure_room(2 * self.n_weights + 2)
-        span, scale = self._scales()
-        self.ops().run_ga(
-            self.pop.kernel_view(), idx, raw, self.t, self._prm, self.draws(), self._rep(), self.n_actions,
-            self.weights, self.neighbours, self.z_star, span, scale,
-        )  # fmt: skip
+        backend.pick(ga.run_ga)(
+            self.pop.record, self.rep.record, self.prm, self.draws.ready(), self.objectives, idx, raw, self.t
+        )
 
-    def insert(self, a, b, action, weight, p, eps, fit, asz) -> None:
-        """INSERT IN POPULATION: an identical classifier gains numerosity, else the child is added."""
+    def insert(self, new: classifiers.Newcomer) -> None:
+        """INSERT IN POPULATION: an identical classifier gains numerosity, else ``new`` is added."""
         self.pop.ensure_room(1)
-        self.ops().insert(
-            self.pop.kernel_view(), self._x(a), self._x(b), action, weight, np.asarray(p, dtype=float),
-            np.asarray(eps, dtype=float), np.asarray(fit, dtype=float), float(asz), self.t,
-        )  # fmt: skip
+        new = new._replace(cond_a=_int64(new.cond_a), cond_b=_int64(new.cond_b))
+        backend.pick(classifiers.insert)(self.pop.record, new, self.t)
 
     def delete_from_population(self) -> None:
         """DELETE FROM POPULATION: while above N micro-classifiers, one loses numerosity by roulette on
         the deletion vote."""
-        self.ops().delete(self.pop.kernel_view(), self._prm, self.draws())
+        backend.pick(classifiers.delete)(self.pop.record, self.prm, self.draws.ready())
 
     # ------------------------------------------------------------------------------ problems
     def run_problem(
@@ -258,43 +244,52 @@ class ClassifierSystem:
         """One problem (episode): explore (learning: covering, updates, GA) or exploit (greedy for the
         weight ``weight``, no learning). Returns the steps taken and the discounted return vector.
 
-        Everything between two env steps is one kernel call (``steps.step``); the last action set of an
-        explore problem learns from the final reward in a second one (``learn_set``)."""
-        cfg, pop = self.cfg, self.pop
-        backend.refresh()  # a problem runs on one path: the compiled one once its helper has finished
-        ops, rep, prm = self.ops(), self._rep(), self._prm
-        room = max(self.n_weights * self.n_actions + 1, 2 * self.n_weights + 2)
-        gamma, p_explore, normalise = float(cfg.gamma), float(cfg.p_explore), self.normalise
+        Everything between two env steps is :meth:`decide`; the last action set of an explore problem
+        learns from the final reward in :meth:`learn_last`."""
+        self.begin_problem()
+        gamma = self.prm.gamma
         obs, _ = env.reset(seed=seed)
-        empty = np.zeros(0, dtype=np.int64)
-        p_set, p_uid, p_reward, p_raw, has_prev = empty, empty, np.zeros(self.k), empty, False
-        ret = np.zeros(self.k)
-        discount = 1.0
-        steps_taken = 0
+        prev = Previous(_NO_SET, _NO_SET, np.zeros(self.k), _NO_SET, False)
+        ret, discount, steps_taken = np.zeros(self.k), 1.0, 0
         while True:
             raw, x = self.encode(obs)
-            xv = self._x(x)
-            while True:
-                pop.ensure_room(room)
-                action, a_set, a_uid, done = ops.step(
-                    pop.kernel_view(), rep, prm, self.draws(), raw, xv, self.t, explore, weight, p_explore,
-                    gamma, normalise, self.n_actions, self.weights, self.neighbours, self.lo, self.hi,
-                    self.z_star, p_set, p_uid, p_reward, p_raw, has_prev, ret, discount,
-                )  # fmt: skip
-                if done:
-                    break
+            action, a_set, a_uid = self.decide(
+                Situation(raw, x, self.t, explore, weight, ret, discount), prev
+            )
             obs, reward, terminated, truncated, _ = env.step(int(action) + self.action_start)
             r = self.reward_vector(reward)
             steps_taken += 1
             ret = ret + discount * r
             discount *= gamma
+            prev = Previous(a_set, a_uid, r, raw, True)
             if explore:
                 if terminated:
-                    self.learn_set(a_set, a_uid, np.tile(r, (self.n_weights, 1)), raw)
+                    self.learn_last(prev)
                 self.t += 1
             if terminated or truncated:
                 return steps_taken, ret
-            p_set, p_uid, p_reward, p_raw, has_prev = a_set, a_uid, r, raw, True
+
+    def begin_problem(self) -> None:
+        """Fix the path the next problem runs on: the compiled one once its helper has finished."""
+        backend.refresh()
+        self._step = backend.pick(steps.step_from_python)
+
+    def decide(self, now: Situation, prev: Previous) -> tuple[int, np.ndarray, np.ndarray]:
+        """The action for the situation ``now``, its action set and their uids; when exploring, the
+        previous action set learns first (``steps.step``, one call)."""
+        rep, prm, obj = self._plain
+        while True:
+            self.pop.ensure_room(self._room)
+            self.draws.ready()
+            action, a_set, a_uid, done = self._step(
+                self.pop.plain, rep, prm, self.draws.plain, obj, tuple(prev), tuple(now)
+            )
+            if done:
+                return action, a_set, a_uid
+
+    def learn_last(self, last: Previous) -> None:
+        """The last action set of an explore problem learns from the final reward, for every weight."""
+        self.learn_set(last, np.tile(last.reward, (self.n_weights, 1)))
 
     def reward_vector(self, reward: Any) -> np.ndarray:
         r = np.asarray(reward, dtype=np.float64).reshape(-1)

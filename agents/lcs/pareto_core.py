@@ -13,9 +13,10 @@ so the core's arrays keep their meaning:
   non-dominated next-step payoff set ``cl.ND`` observed (eq 3.3), each with its own average error, and
   ``Rule.pred`` the prediction ``cl.P = cl.R + gamma cl.ND`` of eq 3.1 from the most accurate one.
 
-The explore/exploit loop (``run_problem``) is written here in Python around the core's compiled
-covering (``match_set``), subsumption (``action_set_subsumption``) and GA (``run_ga``): the prediction
-array of ParetoXCS is a set per action (eq 3.6), not the core's fitness-weighted vector.
+The core's explore/exploit loop runs each step through :meth:`ParetoClassifierSystem.decide`, written
+here in Python around the core's compiled covering (``match_set``), subsumption
+(``action_set_subsumption``) and GA (``run_ga``): the prediction array of ParetoXCS is a set per action
+(eq 3.6), not the core's fitness-weighted vector.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from agents._pareto import hypervolume, non_dominated
 from agents.config import XCSConfig
 from agents.lcs.core import ClassifierSystem
 from agents.lcs.pareto_sets import same_set, set_distance
+from agents.lcs.records import Previous, Situation
 
 HV_MARGIN = 0.1
 """A2's hypervolume reference point lies this share of the payoff range below the lowest payoff seen,
@@ -62,11 +64,9 @@ class ParetoClassifierSystem(ClassifierSystem):
     """The core with Pareto sets per classifier; see the module docstring. ``config`` is a
     ``ParetoXCSConfig``, kept as ``self.pcfg`` (the core reads its XCS view, :func:`core_config`)."""
 
-    def __init__(self, rep, n_actions, weights, neighbours, config, rng, normalise, normalise_errors):
+    def __init__(self, rep, n_actions, config, rng, weighting):
         self.pcfg = config
-        super().__init__(
-            rep, n_actions, weights, neighbours, core_config(config), rng, normalise, normalise_errors
-        )
+        super().__init__(rep, n_actions, core_config(config), rng, weighting)
         self.table: dict[int, Rule] = {}
         self._seen_uid = self.pop.next_uid  # uids below this one have a Rule (or are dead)
 
@@ -217,14 +217,14 @@ class ParetoClassifierSystem(ClassifierSystem):
         rule.err.append(0.0)  # "initially ... an average error of 0" (§3.2.1); overwritten by its count
         rule.cnt.append(0)
 
-    def learn_pareto(self, idx, uids, reward, nd, raw) -> None:
-        """One explore step's learning on the previous action set: the update above, action-set
+    def learn_pareto(self, learner: Previous, nd: np.ndarray | None) -> None:
+        """One explore step's learning on the action set of ``learner``: the update above, action-set
         subsumption if enabled, then the core's GA (children inherit the history of the set's most
         accurate classifier)."""
-        idx = self.pop.valid(idx, uids)
+        idx = self.pop.valid(learner.slots, learner.uids)
         if idx.size == 0:
             return
-        self.update_pareto_set(idx, reward, nd)
+        self.update_pareto_set(idx, learner.reward, nd)
         if self.cfg.do_action_set_subsumption:
             self.action_set_subsumption(idx)
             self.sync()
@@ -232,48 +232,31 @@ class ParetoClassifierSystem(ClassifierSystem):
         if idx.size == 0:
             return
         donor = self.rule(self.most_accurate(idx)).copy()
-        self.run_ga(idx, raw)
+        self.run_ga(idx, learner.raw)
         self.sync(donor)
 
     # ------------------------------------------------------------------------------ problems
-    def run_problem(
-        self, env: Any, explore: bool, weight: int, seed: int | None = None
-    ) -> tuple[int, np.ndarray]:
-        """One problem: explore (covering, eq 3.2-3.5 updates, GA; epsilon-greedy A1/A2 actions) or
-        exploit (A1/A2 greedy, no learning). Returns the steps taken and the discounted return vector."""
-        cfg = self.cfg
-        gamma = float(cfg.gamma)
-        obs, _ = env.reset(seed=seed)
-        prev: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
-        ret = np.zeros(self.k)
-        discount, steps_taken = 1.0, 0
-        while True:
-            raw, x = self.encode(obs)
-            idx = self.match_set(raw, x, cover=explore)
-            if explore:
-                self.sync()  # covering's classifiers get a Rule, deleted ones lose theirs
-            sets = self.prediction_sets(idx) if idx.size else {}
-            if not sets:
-                action = int(self.rng.integers(self.n_actions))
-            elif explore and self.rng.random() < cfg.p_explore:
-                action = list(sets)[int(self.rng.integers(len(sets)))]
-            else:
-                action = self.greedy(sets, random_ties=explore)
-            a_set = idx[self.pop.action[idx] == action]
-            a_uid = self.pop.uid[a_set].copy()
-            if explore and prev is not None:
-                # As in the core: the action set is formed before the previous one learns (and breeds).
-                nd = self.observed_set(idx)
-                self.learn_pareto(prev[0], prev[1], prev[2], nd, prev[3])
-            obs, reward, terminated, truncated, _ = env.step(action + self.action_start)
-            r = self.reward_vector(reward)
-            steps_taken += 1
-            ret = ret + discount * r
-            discount *= gamma
-            if explore:
-                if terminated:
-                    self.learn_pareto(a_set, a_uid, r, np.zeros((1, self.k)), raw)
-                self.t += 1
-            if terminated or truncated:
-                return steps_taken, ret
-            prev = (a_set, a_uid, r, raw)
+    def decide(self, now: Situation, prev: Previous) -> tuple[int, np.ndarray, np.ndarray]:
+        """One step of an explore (covering, eq 3.2-3.5 updates, GA; epsilon-greedy A1/A2 actions) or
+        exploit (A1/A2 greedy, no learning) problem, in Python around the core's compiled covering,
+        subsumption and GA: the prediction array of ParetoXCS is a set per action (eq 3.6)."""
+        idx = self.match_set(now.raw, now.x, cover=now.explore)
+        if now.explore:
+            self.sync()  # covering's classifiers get a Rule, deleted ones lose theirs
+        sets = self.prediction_sets(idx) if idx.size else {}
+        if not sets:
+            action = int(self.rng.integers(self.n_actions))
+        elif now.explore and self.rng.random() < self.pcfg.p_explore:
+            action = list(sets)[int(self.rng.integers(len(sets)))]
+        else:
+            action = self.greedy(sets, random_ties=now.explore)
+        a_set = idx[self.pop.action[idx] == action]
+        a_uid = self.pop.uid[a_set].copy()
+        if now.explore and prev.exists:
+            # As in the core: the action set is formed before the previous one learns (and breeds).
+            self.learn_pareto(prev, self.observed_set(idx))
+        return action, a_set, a_uid
+
+    def learn_last(self, last: Previous) -> None:
+        """The last action set learns from the final reward; the next state's set is ``{0}``."""
+        self.learn_pareto(last, np.zeros((1, self.k)))

@@ -4,29 +4,35 @@ One row (slot) per macro-classifier; ``num[slot] == 0`` marks a free slot. The a
 ``min(n, initial)`` slots and doubled when full, never beyond ``n + slack`` (the bound N on the sum of
 numerosities also bounds the number of macro-classifiers; ``slack`` covers the children a GA inserts
 before deletion restores the bound). ``uid`` identifies the classifier in a slot: sets hold slots and
-their uids, so a slot freed and reused by another classifier is never mistaken for the old one.
+their uids, so a slot freed and reused by another classifier is never mistaken for the old one. The
+operators see the arrays as one :class:`~agents.lcs.records.Classifiers` record (:attr:`record`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from agents.lcs.classifiers import Newcomer
+from agents.lcs.records import Classifiers
+
 INITIAL_SLOTS = 1024
 SLACK = 4
 
-# Array fields: name -> (columns: None = one value per slot, "k" = one per objective, "w" = condition width)
+# Array fields: name -> (columns: None = one value per slot, "k" = one per objective, "w" = condition
+# width; dtype). The conditions are stored in the representation's dtype (uint64 bit planes or int64
+# bounds) and seen by the operators as int64. Their meaning: ``records.Classifiers``.
 FIELDS: dict[str, tuple[str | None, type]] = {
-    "cond_a": ("w", np.int64),  # ternary: care plane (uint64); interval: lower bounds
-    "cond_b": ("w", np.int64),  # ternary: value plane (uint64); interval: upper bounds
+    "cond_a": ("w", np.int64),
+    "cond_b": ("w", np.int64),
     "action": (None, np.int64),
-    "weight": (None, np.int64),  # the MOXCS weight index of the classifier (always 0 for XCS)
-    "num": (None, np.int64),  # numerosity n
-    "exp": (None, np.int64),  # experience
-    "ts": (None, np.int64),  # time stamp of the last GA in a set the classifier belonged to
-    "asz": (None, np.float64),  # action-set size estimate as
-    "p": ("k", np.float64),  # prediction p (one per objective)
-    "eps": ("k", np.float64),  # prediction error epsilon
-    "fit": ("k", np.float64),  # fitness F (macro-classifier fitness, as in Butz & Wilson)
+    "weight": (None, np.int64),
+    "num": (None, np.int64),
+    "exp": (None, np.int64),
+    "ts": (None, np.int64),
+    "asz": (None, np.float64),
+    "p": ("k", np.float64),
+    "eps": ("k", np.float64),
+    "fit": ("k", np.float64),
     "uid": (None, np.int64),
 }
 
@@ -44,7 +50,8 @@ class Population:
         # filled. Slots are filled lowest first, so the scans of every step (matching, the identical
         # check, deletion) stop there instead of at the capacity, which doubling leaves half empty.
         self.counter = np.array([1, 0], dtype=np.int64)
-        self._allocate(min(self.capacity_max, INITIAL_SLOTS))
+        self._set({name: np.zeros(self._shape(cols, min(self.capacity_max, INITIAL_SLOTS)),
+                                  dtype=self._dtype(name, dtype)) for name, (cols, dtype) in FIELDS.items()})  # fmt: skip
 
     # ---------------------------------------------------------------------------------- storage
     def _shape(self, cols: str | None, rows: int) -> tuple[int, ...]:
@@ -55,9 +62,14 @@ class Population:
     def _dtype(self, name: str, dtype: type) -> type:
         return self.cond_dtype if name in ("cond_a", "cond_b") else dtype
 
-    def _allocate(self, rows: int) -> None:
-        for name, (cols, dtype) in FIELDS.items():
-            setattr(self, name, np.zeros(self._shape(cols, rows), dtype=self._dtype(name, dtype)))
+    def _set(self, arrays: dict[str, np.ndarray]) -> None:
+        """Take new arrays, and the record and plain tuple the operators read them through."""
+        for name, value in arrays.items():
+            setattr(self, name, value)
+        views = {name: getattr(self, name) for name in FIELDS}
+        views["cond_a"], views["cond_b"] = self.cond_a.view(np.int64), self.cond_b.view(np.int64)
+        self.record = Classifiers(**views, counter=self.counter)
+        self.plain = tuple(self.record)  # what ``steps.step_from_python`` takes
 
     @property
     def next_uid(self) -> int:
@@ -72,15 +84,10 @@ class Population:
         """One past the highest slot filled so far: every occupied slot lies below it."""
         return int(self.counter[1])
 
-    def kernel_view(self) -> tuple[np.ndarray, ...]:
-        """The arrays as the tuple ``P`` of :mod:`agents.lcs.steps` (conditions viewed as int64)."""
-        return (
-            self.cond_a.view(np.int64), self.cond_b.view(np.int64), self.action, self.weight, self.num,
-            self.exp, self.ts, self.asz, self.p, self.eps, self.fit, self.uid, self.counter,
-        )  # fmt: skip
-
     def ensure_room(self, slots: int) -> None:
         """Grow until ``slots`` slots are free, or to the largest capacity (which always has room)."""
+        if self.num.shape[0] - self.counter[1] >= slots:  # the slots above the high-water mark are free
+            return
         while self.capacity - int(np.count_nonzero(self.num)) < slots and self.capacity < self.capacity_max:
             self._grow()
 
@@ -92,11 +99,12 @@ class Population:
         rows = min(self.capacity_max, 2 * self.capacity)
         if rows <= self.capacity:
             raise RuntimeError("population overflow: more macro-classifiers than N + slack")
+        grown = {}
         for name, (cols, dtype) in FIELDS.items():
             old = getattr(self, name)
-            new = np.zeros(self._shape(cols, rows), dtype=self._dtype(name, dtype))
-            new[: old.shape[0]] = old
-            setattr(self, name, new)
+            grown[name] = np.zeros(self._shape(cols, rows), dtype=self._dtype(name, dtype))
+            grown[name][: old.shape[0]] = old
+        self._set(grown)
 
     # ---------------------------------------------------------------------------------- bookkeeping
     def active(self) -> np.ndarray:
@@ -110,27 +118,15 @@ class Population:
     def macro_size(self) -> int:
         return int(np.count_nonzero(self.num))
 
-    def free_slot(self) -> int:
-        free = np.flatnonzero(self.num == 0)
-        if free.size == 0:
+    def add(self, new: Newcomer, ts: int = 0, num: int = 1, exp: int = 0) -> int:
+        """Write ``new`` into the lowest free slot (growing the arrays if none is free) with numerosity
+        ``num``, experience ``exp`` and time stamp ``ts``; return the slot."""
+        if not (self.num == 0).any():
             self._grow()
-            free = np.flatnonzero(self.num == 0)
-        return int(free[0])
-
-    def add(self, cond_a, cond_b, action, weight, p, eps, fit, ts, asz=1.0, num=1, exp=0) -> int:
-        """Write a new macro-classifier into the lowest free slot and return the slot."""
-        slot = self.free_slot()
-        self.cond_a[slot] = cond_a
-        self.cond_b[slot] = cond_b
-        self.action[slot] = action
-        self.weight[slot] = weight
-        self.num[slot] = num
-        self.exp[slot] = exp
-        self.ts[slot] = ts
-        self.asz[slot] = asz
-        self.p[slot] = p
-        self.eps[slot] = eps
-        self.fit[slot] = fit
+        slot = int(np.flatnonzero(self.num == 0)[0])
+        for name in ("cond_a", "cond_b", "action", "weight", "p", "eps", "fit", "asz"):
+            getattr(self, name)[slot] = getattr(new, name)
+        self.num[slot], self.exp[slot], self.ts[slot] = num, exp, ts
         self.uid[slot] = self.next_uid
         self.next_uid += 1
         self.counter[1] = max(self.high_water, slot + 1)
@@ -146,7 +142,7 @@ class Population:
         return slots if keep.all() else slots[keep]
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Every field trimmed to the used capacity (for ``save``)."""
+        """Every field at its current capacity (for ``save``)."""
         return {name: getattr(self, name) for name in FIELDS}
 
     def restore(self, arrays: dict[str, np.ndarray], next_uid: int) -> None:
@@ -159,8 +155,7 @@ class Population:
                     f"population array {name!r} has shape {np.shape(arrays[name])}, expected {expected} "
                     f"(at most {self.capacity_max} rows)"
                 )
-        for name in FIELDS:
-            setattr(self, name, np.array(arrays[name], dtype=self._dtype(name, FIELDS[name][1])))
+        self._set({name: np.array(arrays[name], dtype=self._dtype(name, FIELDS[name][1])) for name in FIELDS})
         self.next_uid = int(next_uid)
         live = np.flatnonzero(self.num)
         self.counter[1] = int(live[-1]) + 1 if live.size else 0

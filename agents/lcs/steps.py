@@ -1,163 +1,177 @@
-"""The sequential operators of the core, written once and run twice: compiled by numba, or as Python.
+"""One step of a problem, everything between two env steps: the operator the agents call once a step.
 
-Covering, selection, crossover, mutation, GA and action-set subsumption, insertion with the
-identical-classifier check, deletion and the MOXCS neighbour update are loops over a handful of
-classifiers with random draws in between, so they cannot be one vectorised expression. They are written
-here once, as scalar code that numba compiles (:data:`COMPILED`) and Python runs as it is over the
-vectorised numpy primitives of :mod:`agents.lcs.kernels` (:data:`PYTHON`). Both versions execute the
-same arithmetic in the same order and draw the same random numbers (uniform draws only, read in order
-from blocks of the agent's one ``np.random.Generator``: :class:`UniformStream`), so the two paths stay
-bit-identical (``tests/test_lcs_backend.py``). ``step`` is everything between two env steps, so a
-problem costs one compiled call per step.
-
-The population is passed as the tuple ``P = (cond_a, cond_b, action, weight, num, exp, ts, asz, p,
-eps, fit, uid, counter)`` of :class:`~agents.lcs.population.Population` (conditions as ``int64`` views;
-``counter[0]`` is the next uid, ``counter[1]`` the high-water mark below which every occupied slot lies,
-where the population scans stop). The representation is ``R = (ternary, n_genes, low, high)`` and the
-configuration the float vector of :func:`params`. The caller guarantees free slots for every classifier
-a call may add (``Population.ensure_room``; covering, whose count is open, returns ``done = False``
-when it runs out): numba cannot grow the arrays.
-
-The operators themselves live as top-level functions in :mod:`agents.lcs._operators`, and that one file
-is run twice: imported normally it is :data:`PYTHON`; loaded a second time as
-``agents.lcs._operators_numba`` with ``COMPILE = True`` it is :data:`COMPILED`, whose every operator numba
-compiles and caches on disk (a closure could not be cached: see that module). Without numba
-:data:`COMPILED` is None.
+``step`` is GENERATE MATCH SET (covering when exploring), GENERATE PREDICTION ARRAY, SELECT ACTION and
+the action set; when exploring, the previous step's action set learns (``learn_set``: UPDATE SET, action
+set subsumption, RUN GA) towards ``r + gamma PA_w[a*_w]`` (eq 4.2). So a problem costs one compiled
+call per step. Both are :func:`~agents.lcs.backend.kernel` functions over the named records of
+:mod:`agents.lcs.records`.
 """
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-from types import ModuleType
-from typing import Any
+import math
 
 import numpy as np
 
-from agents.config import CHILD_INITIALS
-from agents.lcs import _operators, backend, kernels
-from agents.lcs._operators import (  # noqa: F401 - re-exported: callers read them from here
-    ACCRUED,
-    ALPHA,
-    AS_SUB,
-    BETA,
-    CHI,
-    CHILD_AVERAGED,
-    CHILD_CROSSOVER,
-    CHILD_ERROR,
-    CHILD_INIT,
-    DELTA,
-    EPS0,
-    EPS_I,
-    F_I,
-    GA_SUB,
-    HASH,
-    MU,
-    N_MAX,
-    N_PARAMS,
-    NEIGHBOUR,
-    NORM_ERR,
-    NU,
-    P_HASH,
-    P_I,
-    S_0,
-    TAU,
-    TCHEBY,
-    THETA_DEL,
-    THETA_GA,
-    THETA_MNA,
-    THETA_SUB,
-    TOURNAMENT,
-)  # fmt: skip
+from agents.lcs import backend
+from agents.lcs.classifiers import as_subsumption, match, match_cover
+from agents.lcs.ga import error_scale, payoff_range, run_ga
+from agents.lcs.kernels import below, prediction_array, uniform, update_set
+from agents.lcs.records import Classifiers, Draws, Objectives, Params, Previous, Representation, Situation
 
-CHILD_CODES = dict(zip(CHILD_INITIALS, (CHILD_AVERAGED, CHILD_CROSSOVER, CHILD_ERROR), strict=True))
-"""The config's ``child_initial`` names (:data:`agents.config.CHILD_INITIALS`), and the codes
-``_operators.reproduce`` reads."""
+RHO = 0.01
+"""Weight of the augmentation term of the Tchebycheff scalarisation (``scalarise``): it breaks the
+ties of the max between weakly dominated vectors (Steuer & Choo's augmented Tchebycheff)."""
 
 
-def params(cfg: Any, theta_mna: int, normalise_errors: bool) -> np.ndarray:
-    """The config as the float vector the operators read (indices above). When any of ``p_I``,
-    ``epsilon_I`` and ``F_I`` is per objective (a tuple), ``3 k`` entries follow the named ones: the ``k``
-    values of each in turn (``_operators.initial_values``)."""
-    initial = (cfg.p_i, cfg.epsilon_i, cfg.f_i)
-    per_objective = [np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in initial]
-    k = max(v.size for v in per_objective)
-    extra = np.concatenate([np.broadcast_to(v, k) for v in per_objective]) if k > 1 else np.zeros(0)
-    out = np.zeros(N_PARAMS + extra.size)
-    for index, value in (
-        (BETA, cfg.beta), (ALPHA, cfg.alpha), (EPS0, cfg.epsilon_0), (NU, cfg.nu),
-        (THETA_GA, cfg.theta_ga), (CHI, cfg.chi), (MU, cfg.mu), (THETA_DEL, cfg.theta_del),
-        (DELTA, cfg.delta), (THETA_SUB, cfg.theta_sub), (P_HASH, cfg.p_hash), (P_I, per_objective[0][0]),
-        (EPS_I, per_objective[1][0]), (F_I, per_objective[2][0]), (TAU, cfg.tau), (S_0, cfg.s_0),
-        (N_MAX, cfg.n), (GA_SUB, cfg.do_ga_subsumption), (AS_SUB, cfg.do_action_set_subsumption),
-        (TOURNAMENT, cfg.selection == "tournament"), (NEIGHBOUR, getattr(cfg, "neighbour_update", False)),
-        (THETA_MNA, theta_mna), (NORM_ERR, normalise_errors),
-        (TCHEBY, getattr(cfg, "scalarisation", "linear") == "tchebycheff"),
-        (ACCRUED, getattr(cfg, "accrued", False)),
-        (CHILD_INIT, CHILD_CODES[cfg.child_initial]),
-    ):  # fmt: skip
-        out[index] = float(value)
-    out[N_PARAMS:] = extra
+@backend.kernel
+def learn_set(pop, rep, prm, draws, obj, learner, targets, t):
+    """One explore step's learning on the action set ``learner`` (a :class:`Previous`): the members still
+    living are updated towards ``targets`` (one row per weight), action-set subsumption if enabled, then
+    the GA."""
+    keep = np.empty(learner.slots.shape[0], dtype=np.int64)
+    n = 0
+    for j in range(learner.slots.shape[0]):
+        if pop.uid[learner.slots[j]] == learner.uids[j]:
+            keep[n] = learner.slots[j]
+            n += 1
+    if n == 0:
+        return
+    live = keep[:n]
+    for w in range(targets.shape[0]):
+        for o in range(targets.shape[1]):
+            obj.lo[o] = min(obj.lo[o], targets[w, o])
+            obj.hi[o] = max(obj.hi[o], targets[w, o])
+    scale = error_scale(obj, prm)
+    update_set(pop, live, targets, scale, prm)
+    if prm.do_action_set_subsumption:
+        as_subsumption(pop, live, scale, prm, draws, rep)
+    run_ga(pop, rep, prm, draws, obj, live, learner.raw, t)
+
+
+@backend.kernel
+def scalarise(pa, weights, lo, hi, normalise, tcheby):
+    """``PA_lambda[w, a]``: each objective normalised by the payoff range seen so far (when
+    ``normalise``), then scalarised by ``lambda^w``; NaN where no classifier advocates ``a``.
+
+    Linear (eq 4.1): ``sum_o lambda_o x_o``. Tchebycheff (MOEA/D's other decomposition, ``tcheby``):
+    ``-(max_o lambda_o d_o + RHO sum_o d_o)`` with ``d_o = z_o - x_o`` the shortfall from the best
+    payoff seen (``z = 1`` after normalisation, else ``hi``); it can prefer points of a concave front,
+    which no linear weight does."""
+    n_w, n_a, k = pa.shape
+    span = payoff_range(lo, hi)
+    out = np.empty((n_w, n_a))
+    for w in range(n_w):
+        for a in range(n_a):
+            v = 0.0
+            worst = -np.inf
+            total = 0.0
+            for o in range(k):
+                x = pa[w, a, o]
+                if normalise:
+                    x = (x - (lo[o] if math.isfinite(lo[o]) else 0.0)) / span[o]
+                if tcheby:
+                    d = (1.0 if normalise else (hi[o] if math.isfinite(hi[o]) else 0.0)) - x
+                    worst = max(worst, weights[w, o] * d)
+                    total += d
+                else:
+                    v = weights[w, o] * x if o == 0 else v + weights[w, o] * x
+            out[w, a] = -(worst + RHO * total) if tcheby else v
     return out
 
 
-UNIFORMS = 1 << 16
-"""Uniform draws are taken from the agent's generator in blocks of this many (``UniformStream``)."""
-RESERVE = 1 << 15
-"""A block is refilled before a call when fewer than this many draws remain in it."""
+@backend.kernel
+def best(row):
+    """Argmax ignoring NaN (no classifier); ties go to the lowest action."""
+    b, bv = 0, -np.inf
+    for a in range(row.shape[0]):
+        v = row[a] if not math.isnan(row[a]) else -np.inf
+        if v > bv:
+            b, bv = a, v
+    return b
 
 
-class UniformStream:
-    """The agent's uniform draws in blocks: ``buf`` holds ``UNIFORMS`` draws of ``rng.random``, ``pos[0]``
-    counts those used. The compiled operators read the block as the tuple ``(buf, pos)`` (passing the
-    generator itself to numba costs more than a whole step), the Python ones through :meth:`random`; both
-    consume it in the same order, and :meth:`refill` runs between calls at the same points on both paths.
-    """
-
-    def __init__(self) -> None:
-        self.buf = np.zeros(UNIFORMS)
-        self.pos = np.array([UNIFORMS], dtype=np.int64)
-
-    def refill(self, rng: np.random.Generator) -> None:
-        """Draw a new block when fewer than ``RESERVE`` draws are left (no call uses that many)."""
-        if self.pos[0] > UNIFORMS - RESERVE:
-            self.buf[:] = rng.random(UNIFORMS)
-            self.pos[0] = 0
-
-    def random(self) -> float:
-        i = int(self.pos[0])
-        self.pos[0] = i + 1
-        return float(self.buf[i % UNIFORMS])
-
-    def view(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.buf, self.pos
-
-
-_uniform_nb = kernels._uniform_nb
-_uniform_py = kernels._uniform_py
+@backend.kernel
+def select_action(pa, scores, now, prm, draws):
+    """SELECT ACTION: a random action when no classifier matches; when exploring, a random advocated
+    action with probability ``p_explr``; else the best of the acting weight's scores."""
+    n_actions, n_w = prm.n_actions, pa.shape[0]
+    present = np.zeros(n_actions, dtype=np.bool_)
+    n_present = 0
+    for a in range(n_actions):
+        for w in range(n_w):
+            if not math.isnan(pa[w, a, 0]):
+                present[a] = True
+                n_present += 1
+                break
+    if n_present == 0:
+        return below(draws, n_actions)
+    if now.explore and uniform(draws) < prm.p_explore:
+        j = below(draws, n_present)
+        for a in range(n_actions):
+            if present[a]:
+                if j == 0:
+                    return a
+                j -= 1
+    return best(scores[now.weight])
 
 
-def _load_compiled() -> ModuleType:
-    """``agents/lcs/_operators.py`` run again as its own module with ``COMPILE = True``: the numba path."""
-    name = "agents.lcs._operators_numba"
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, Path(_operators.__file__))
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    module.COMPILE = True
-    sys.modules[name] = module  # numba rebuilds cached functions' environments by module name
-    try:
-        spec.loader.exec_module(module)
-    except BaseException:
-        del sys.modules[name]
-        raise
-    return module
+@backend.kernel
+def step(pop, rep, prm, draws, obj, prev, now):
+    """One step up to the env. With ``accrued`` on, weights rank ``acc + disc PA`` (``acc`` the problem's
+    discounted return so far, ``disc = gamma^t``) instead of ``PA``, in the selection and in ``a*``.
+    Returns ``(action, action set, its uids, done)``; ``done`` False means covering needs free slots
+    (grow, then call again)."""
+    n_w = obj.weights.shape[0]
+    if now.explore:
+        idx, done = match_cover(pop, rep, prm, draws, now, n_w)
+        if not done:
+            return -1, idx, idx, False
+    else:
+        idx = match(pop, now.x, rep)
+    pa = prediction_array(pop, idx, n_w, prm.n_actions)
+    ranked = now.accrued + now.discount * pa if prm.accrued else pa
+    scores = scalarise(ranked, obj.weights, obj.lo, obj.hi, prm.normalise, prm.tchebycheff)
+    action = select_action(pa, scores, now, prm, draws)
+    m = 0
+    a_set = np.empty(idx.shape[0], dtype=np.int64)
+    for j in range(idx.shape[0]):
+        if pop.action[idx[j]] == action:
+            a_set[m] = idx[j]
+            m += 1
+    a_set = a_set[:m]
+    a_uid = a_set.copy()
+    for j in range(m):
+        a_uid[j] = pop.uid[a_set[j]]
+    if now.explore and prev.exists:
+        k = pa.shape[2]
+        targets = np.empty((n_w, k))
+        for w in range(n_w):
+            a_star = best(scores[w])
+            for o in range(k):
+                nxt = pa[w, a_star, o]
+                targets[w, o] = prev.reward[o] + prm.gamma * (0.0 if math.isnan(nxt) else nxt)
+        learn_set(pop, rep, prm, draws, obj, prev, targets, now.t)
+    return action, a_set, a_uid, True
 
 
-PYTHON: Any = _operators
-"""The operators run as Python over the numpy primitives."""
+# ------------------------------------------------------------------------------ called from Python
+# numba types a plain tuple argument in C, but a named tuple in Python, about a microsecond per record
+# per call: more than the rest of a step's overhead. So the core passes its records to these two as
+# plain tuples, in the records' field order, and they name them before calling the operators above.
+@backend.kernel
+def step_from_python(pop, rep, prm, draws, obj, prev, now):
+    """:func:`step` of records passed as plain tuples."""
+    return step(
+        Classifiers(*pop), Representation(*rep), Params(*prm), Draws(*draws), Objectives(*obj),
+        Previous(*prev), Situation(*now),
+    )  # fmt: skip
 
-COMPILED: Any = _load_compiled() if backend.NUMBA_AVAILABLE else None
-"""The operators compiled by numba (None without numba: nothing may then pick the compiled draws)."""
+
+@backend.kernel
+def learn_set_from_python(pop, rep, prm, draws, obj, learner, targets, t):
+    """:func:`learn_set` of records passed as plain tuples."""
+    learn_set(
+        Classifiers(*pop), Representation(*rep), Params(*prm), Draws(*draws), Objectives(*obj),
+        Previous(*learner), targets, t,
+    )  # fmt: skip

@@ -66,3 +66,15 @@ def rollout_video(agent: Any, experiment: Experiment, weights: np.ndarray, out: 
         return str(save_gif(frames, out / "rollout.gif", fps=VIDEO_FPS))
     except ImportError:
         return None
+
+
+def video_missing(out: Path) -> bool:
+    """Whether the rollout video could be written but is not there (then seed 0 is relearned for it);
+    without Pillow or an MP4 encoder it never can be, and the seed is not relearned at every rerun."""
+    from importlib.util import find_spec
+
+    from mo_lcs_envs.rendering import mp4_available
+
+    if (out / "rollout.gif").exists() or (out / "rollout.mp4").exists():
+        return False
+    return find_spec("PIL") is not None or mp4_available()
