@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from agents._tabular import jit
+from agents.lcs.backend import jit
 
 # ------------------------------------------------------------------------------------------ kernels
 NEITHER, EQUAL, DOMINATES = 0, 1, 2

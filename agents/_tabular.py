@@ -1,48 +1,28 @@
 """Shared machinery of the tabular agents (Pareto Q-learning, Q-learning).
 
-Observation hashing into dense state indices, the compile switch (``jit``), the epsilon schedule and the
-progress bar; the Pareto kernels are :mod:`agents._pareto`, the learning curve is
-:class:`agents.History` and the ``.npz`` persistence :mod:`agents._persistence`.
-This module imports only numpy, gymnasium and (optionally) numba: the agents never see an env class.
-
-The numba path is used when numba imports and ``MO_LCS_NO_NUMBA`` is not set to a true value, as for the
-classifier systems; the kernels are plain loops, so without numba the very same functions run in Python
-(slower, same results).
+:class:`TabularAgent` holds what the two share: the config check, the observation hashing into dense
+state indices (:class:`StateIndex`), the generator, the epsilon-greedy learning loop with its linear
+schedule, and the frame of their ``.npz`` files (:mod:`agents._persistence`). Each agent supplies its
+tables and their update. The kernels are plain loops compiled by :func:`agents.lcs.backend.jit` on the
+numba path, run as Python on the numpy path: the same switch, and the same results, as the classifier
+systems. This module imports only numpy, gymnasium and the package: the agents never see an env class.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable
-from typing import Any
+import os
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 
-from agents._persistence import load_npz, save_npz, space_from_spec, space_spec  # noqa: F401  (re-exported)
+from agents import _loading as loading
+from agents._checks import check_action_space, check_env_spaces, check_problems, check_seed
+from agents._persistence import load_npz, save_npz, space_from_spec, space_spec
+from agents.history import History, after_problem
 from agents.lcs import backend
-
-ENV_VAR = backend.ENV_VAR
-# Chosen once at import, from the same switch as the classifier systems (numba installed and
-# ``MO_LCS_NO_NUMBA`` unset); unlike theirs, these kernels are not switched at run time, and being
-# small they compile in the process on first use (a few seconds) rather than in a helper.
-NUMBA_ENABLED = backend.numba_selected()
-
-
-def jit(function: Callable[..., Any]) -> Callable[..., Any]:
-    """``numba.njit(cache=True)`` when numba is enabled, else the function unchanged.
-
-    The plain function stays reachable as ``.py_func`` either way, so tests can compare both paths.
-    """
-    if not NUMBA_ENABLED:
-        function.py_func = function  # type: ignore[attr-defined]
-        return function
-    return backend.jit(function)
-
-
-def backend_name() -> str:
-    """``"numba"`` or ``"numpy"``: the path the kernels run on, named as every agent names it."""
-    return backend.name()
 
 
 # ------------------------------------------------------------------------------------------ spaces
@@ -157,21 +137,198 @@ def linear_epsilon(start: float, final: float, decay_steps: int, t: int) -> floa
     return start + (final - start) * (t / decay_steps)
 
 
-# ------------------------------------------------------------------------------------------ history
-# ------------------------------------------------------------------------------------------ configs
-def epsilon_rules(config: Any) -> list[tuple[str, bool]]:
-    """The rules every tabular config shares: its bool fields, `gamma` and the linear epsilon schedule
-    (`epsilon`, `epsilon_final`, decay steps), each of the right type and in range."""
-    from agents.config import bool_rules, integer_field, real_field
-
-    return [
-        *bool_rules(config),
-        ("gamma", real_field(config.gamma, 0.0, 1.0)),
-        ("epsilon", real_field(config.epsilon, 0.0, 1.0)),
-        ("epsilon_final", real_field(config.epsilon_final, 0.0, 1.0)),
-        ("epsilon_decay_steps", integer_field(config, "epsilon_decay_steps", 0)),
-    ]
-
-
 def finite_or_none(value: float) -> float | None:
     return None if math.isinf(value) else float(value)
+
+
+@backend.jit
+def argmax_random(values, u):
+    """The index of the largest entry of ``values``, ties broken by the uniform draw ``u``."""
+    best = values.max()
+    ties = 0
+    for b in range(values.shape[0]):
+        if values[b] == best:
+            ties += 1
+    pick = min(int(u * ties), ties - 1)
+    for b in range(values.shape[0]):
+        if values[b] == best:
+            if pick == 0:
+                return b
+            pick -= 1
+    return 0
+
+
+# ------------------------------------------------------------------------------------------ agent
+class TabularAgent:
+    """The frame of a tabular agent; see the module docstring. A subclass sets ``config_class`` and
+    ``VERSION`` (its file format) and supplies the hooks of :meth:`learn` and of the files."""
+
+    config_class: ClassVar[type]
+    VERSION: ClassVar[int]
+
+    def __init__(self, observation_space: Any, action_space: Any, config: Any, seed: int | None) -> None:
+        if config is None:
+            config = self.config_class()
+        if not isinstance(config, self.config_class):
+            raise TypeError(f"config must be a {self.config_class.__name__}, got {type(config).__name__}")
+        name = type(self).__name__
+        self.n_actions = check_action_space(name, action_space)
+        self.states = StateIndex(name, observation_space)
+        self.observation_space = observation_space
+        self.action_space = action_space
+        self.action_start = int(action_space.start)
+        self.config = config
+        self.seed = check_seed(seed)
+        self.rng = np.random.default_rng(self.seed)
+        self.t = 0  # env steps learned so far, over all learn calls (drives the epsilon schedule)
+        self.episodes = 0
+
+    @property
+    def n_states(self) -> int:
+        """The number of distinct observations seen."""
+        return len(self.states)
+
+    def epsilon(self) -> float:
+        """The exploration rate at the current step of the schedule."""
+        c = self.config
+        return linear_epsilon(c.epsilon, c.epsilon_final, c.epsilon_decay_steps, self.t)
+
+    # ------------------------------------------------------------------------------ learning
+    def learn(self, env: Any, n_problems: int, callback: Any = None, progress: bool = False) -> History:
+        """Run ``n_problems`` explore episodes in ``env``, continuing from where the last call stopped.
+
+        The first reset of each call is seeded from the agent's generator, so the agent's seed (and
+        state, after ``load``) fixes the run. At each step two uniform draws decide: the first against
+        ``epsilon`` whether to explore, the second which action (uniformly when exploring, among the
+        greedy ties otherwise). ``callback(agent, problem, history)`` runs after every episode; returning
+        ``False`` stops. ``progress`` prints a bar to stderr. Returns the :class:`~agents.History` of this
+        call, with the discounted return of each episode.
+        """
+        n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
+        check_env_spaces(self, env)
+        history = History()
+        if n_problems == 0:
+            return history
+        gamma = self.config.gamma
+        seed: int | None = int(self.rng.integers(2**31 - 1))
+        for problem in range(n_problems):
+            obs, _ = env.reset(seed=seed)
+            seed = None
+            s = self._state(obs)
+            ret, discount, steps = self._begin_episode(), 1.0, 0
+            while True:
+                u_explore, u_pick = self.rng.random(2)
+                if u_explore < self.epsilon():
+                    a = min(int(u_pick * self.n_actions), self.n_actions - 1)
+                else:
+                    a = self._greedy(s, u_pick)
+                obs, reward, terminated, truncated, _ = env.step(a + self.action_start)
+                r = self._reward(reward)
+                s_next = self._state(obs)
+                self._update(s, a, r, s_next, bool(terminated))
+                ret += discount * r
+                discount *= gamma
+                steps += 1
+                self.t += 1
+                s = s_next
+                if terminated or truncated:
+                    break
+            self.episodes += 1
+            self._end_episode(steps)
+            history.steps.append(steps)
+            history.returns.append(ret)
+            history.epsilon.append(self.epsilon())
+            if not after_problem(self, problem, n_problems, history, callback, progress):
+                break
+        return history
+
+    def _state(self, obs: Any) -> int:
+        """The index of ``obs``, new at its first sight (the subclass grows its tables to fit it)."""
+        raise NotImplementedError
+
+    def _begin_episode(self) -> Any:
+        """Called at the start of each episode; returns the zero of the episode's return."""
+        raise NotImplementedError
+
+    def _greedy(self, s: int, u: float) -> int:
+        """The greedy action in state ``s``, ties broken by the uniform draw ``u``."""
+        raise NotImplementedError
+
+    def _reward(self, reward: Any) -> Any:
+        """The env's reward as the agent learns it (checked)."""
+        raise NotImplementedError
+
+    def _update(self, s: int, a: int, r: Any, s_next: int, terminal: bool) -> None:
+        raise NotImplementedError
+
+    def _end_episode(self, steps: int) -> None:
+        """Called after each episode of ``steps`` steps."""
+
+    # ------------------------------------------------------------------------------ persistence
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the agent to one ``.npz`` (atomically): config, spaces, tables, the observations' index,
+        the step count and the generator's state, so ``load`` continues learning exactly as this would."""
+        meta = {
+            "agent": type(self).__name__,
+            "version": self.VERSION,
+            "config": dataclasses.asdict(self.config),
+            "observation_space": space_spec(self.observation_space),
+            "action_space": space_spec(self.action_space),
+            **self._save_meta(),
+            "seed": self.seed,
+            "t": self.t,
+            "episodes": self.episodes,
+            **self._save_counters(),
+            "rng": self.rng.bit_generator.state,
+        }
+        save_npz(path, meta, {"observations": self.states.observations(), **self._save_tables()})
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Any:
+        """Read an agent written by ``save``; a truncated, foreign or other-agent file is a ``ValueError``."""
+        meta, arrays = load_npz(path, cls.__name__, cls.VERSION)
+        try:
+            agent = cls._rebuild(meta, arrays)
+            observations = loading.observations(arrays, agent.observation_space)
+            agent._load_tables(meta, arrays, len(observations))  # checks every table before it is used
+            agent.states.restore(observations)
+            agent.t = loading.number(meta, "t", 0)
+            agent.episodes = loading.number(meta, "episodes", 0)
+            loading.generator_state(agent.rng, meta["rng"])
+        except (KeyError, TypeError, ValueError, OverflowError) as exc:
+            raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
+        return agent
+
+    @classmethod
+    def _rebuild(cls, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> Any:
+        """The agent a file describes, before its tables are read."""
+        raise NotImplementedError
+
+    def _save_meta(self) -> dict[str, Any]:
+        """What the file's header holds besides the common fields; nothing here."""
+        return {}
+
+    def _save_counters(self) -> dict[str, Any]:
+        """The agent's counters besides ``t`` and ``episodes``; none here."""
+        return {}
+
+    def _save_tables(self) -> dict[str, np.ndarray]:
+        raise NotImplementedError
+
+    def _load_tables(self, meta: dict[str, Any], arrays: dict[str, np.ndarray], n: int) -> None:
+        """Check and take the tables of ``n`` states (and the counters)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _spaces(meta: dict[str, Any]) -> tuple[Any, Any]:
+        """The observation and action spaces a file's header describes."""
+        return space_from_spec(meta["observation_space"]), space_from_spec(meta["action_space"])
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}(observation_space={self.observation_space}, action_space={self.action_space}, "
+            f"{self._repr_extra()}states={self.n_states}, steps={self.t}, backend={backend.name()})"
+        )
+
+    def _repr_extra(self) -> str:
+        return ""

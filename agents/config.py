@@ -1,9 +1,13 @@
-"""Frozen configurations of the classifier-system agents, with the thesis' parameter presets.
+"""The frozen configurations of the five agents, with the thesis' parameter presets.
 
-Every field's docstring names its symbol in Butz & Wilson's algorithmic description of XCS (2001) and in
-the thesis (the symbols coincide). Defaults are this package's; the ``thesis_*`` classmethods reproduce
-the settings of one thesis experiment each and cite its section. ``dataclasses.replace(config, ...)``
-derives a variant.
+Every field's docstring starts with its symbol: Butz & Wilson's algorithmic description of XCS (2001)
+and the thesis for the classifier systems (the symbols coincide), Van Moffaert & Nowé (2014) and Sutton
+& Barto (2018) for the tabular agents. A field shared by several configs is documented once, in the
+base class that declares it (:class:`_ClassifierFields`, :class:`_EpsilonGreedyFields`); a config
+that only changes its default redeclares it, with the reason when the default is this package's
+choice. Defaults are the best settings known; the presets, classmethods named ``thesis_*`` (or after
+the source they copy), reproduce the settings of one experiment each and cite its section: this module
+is the one place they are defined. ``config.replace(...)`` derives a variant.
 """
 
 from __future__ import annotations
@@ -12,17 +16,23 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
-from agents._checks import first_failure
+from agents._checks import check_vector, first_failure
 
 SELECTIONS = ("roulette", "tournament")
 SCALARISATIONS = ("linear", "tchebycheff")
 CHILD_INITIALS: tuple[str, ...] = ("averaged", "crossover", "error")
+DISTANCES = ("single", "complete", "core", "jaccard")
+ACTION_SELECTIONS = ("A1", "A2")
+SCORINGS = ("hypervolume", "cardinality")
+Q_INIT_BOUND = 1e15
+"""The largest ``|q_init|``: a float64 of that size still resolves a reward of 1."""
 
 
+# ------------------------------------------------------------------------------------------ checks
 def _values(value: Any) -> tuple[Any, ...]:
     """A per-objective field's values: the tuple itself, or the one number."""
     return value if isinstance(value, tuple) else (value,)
@@ -46,22 +56,6 @@ def _check_initial_values(config: Any, per_objective: bool) -> None:
         elif not _is_number(value):
             kind = "a finite number or a tuple of them" if per_objective else "a finite number"
             raise ValueError(f"{type(config).__name__}.{name} must be {kind}, got {value!r}")
-
-
-_COINRUN = {"theta_ga": 2000, "gamma": 0.9, "p_hash": 0.18, "mu": 0.04, "p_explore": 0.5, "alpha": 0.1,
-            "nu": 5.0, "beta": 0.2, "theta_del": 200, "delta": 0.1, "theta_sub": 20, "chi": 0.8,
-            "selection": "roulette", "child_initial": "crossover"}  # fmt: skip
-"""Thesis §5.4.1's settings, which every chapter 5 preset (XCS and MOXCS) starts from: "the number of
-actions and the minimum number of elements in the match set ... is 7, the probability of the system
-exploring the environment is 0.5, alpha and nu ... 0.1 and 5, ... beta is 0.2, theta_del = 200, delta
-0.1, theta_sub = 20, crossover rate ... 0.8", theta_GA 2000, gamma 0.9, P_# 0.18, mu 0.04 and `ch_a`
-(``child_initial="crossover"``); roulette selection as in Butz & Wilson."""
-
-_THREE_WEIGHTS = {"n_weights": 3, "n_neighbours": 2, "neighbour_update": True}
-"""MOXCS in chapter 5: three weights, [0, 1], [0.5, 0.5] and [1, 0] (§5.6.1: "trained and tested by
-MOXCS with three different weights"; §5.6.2 and after inherit "the parameters of MOXCS" of §5.6.1). The
-thesis names no neighbourhood: T = 2, each weight and its nearest, as for Mountain Car. The Tchebycheff
-neighbour update of §4.2.1 is on, as in every MOXCS preset."""
 
 
 def integer_field(config: Any, name: str, low: int) -> bool:
@@ -97,11 +91,10 @@ def real_field(value: Any, low: float, high: float = math.inf, *, open_low: bool
     return _is_number(value) and (low < value if open_low else low <= value) and value <= high
 
 
-def _check(config: Any) -> None:
-    """Shared validation of the XCS fields: a ``ValueError`` naming the first field of the wrong type or
-    out of range (``beta="x"`` is one, not a ``TypeError`` from a comparison)."""
-    c = config
-    first_failure(c, [
+def _classifier_rules(c: Any, ga_selection: str) -> list[tuple[str, bool]]:
+    """The rules of the shared classifier-system fields; ``ga_selection`` names the field holding the
+    GA's parent selection (ParetoXCS's ``selection`` is its action selection)."""
+    return [
         *bool_rules(c),
         ("n", integer_field(c, "n", 1)),
         ("beta", real_field(c.beta, 0.0, 1.0, open_low=True)),
@@ -121,21 +114,58 @@ def _check(config: Any) -> None:
         ("f_i", all(v > 0.0 for v in _values(c.f_i))),
         ("p_explore", real_field(c.p_explore, 0.0, 1.0)),
         ("theta_mna", c.theta_mna is None or integer_field(c, "theta_mna", 1)),
-        ("selection", c.selection in SELECTIONS),
+        (ga_selection, getattr(c, ga_selection) in SELECTIONS),
         ("tau", real_field(c.tau, 0.0, 1.0, open_low=True)),
         ("s_0", integer_field(c, "s_0", 0)),
         ("child_initial", c.child_initial in CHILD_INITIALS),
-    ])  # fmt: skip
+    ]
 
 
+def _epsilon_rules(config: Any) -> list[tuple[str, bool]]:
+    """The rules every tabular config shares: its bool fields, `gamma` and the linear epsilon schedule."""
+    return [
+        *bool_rules(config),
+        ("gamma", real_field(config.gamma, 0.0, 1.0)),
+        ("epsilon", real_field(config.epsilon, 0.0, 1.0)),
+        ("epsilon_final", real_field(config.epsilon_final, 0.0, 1.0)),
+        ("epsilon_decay_steps", integer_field(config, "epsilon_decay_steps", 0)),
+    ]
+
+
+def _is_vector(value: Any) -> bool:
+    """A ``ref_point`` or ``weights`` before its entries are checked: None, or a non-empty list or tuple."""
+    return value is None or (isinstance(value, list | tuple) and len(value) >= 1)
+
+
+def _store_vector(config: Any, name: str) -> None:
+    """Store a checked tuple field as a tuple of finite floats (a ``ValueError`` naming it otherwise)."""
+    value = getattr(config, name)
+    if value is not None:
+        vector = check_vector(value, len(value), f"{type(config).__name__}.{name}")
+        object.__setattr__(config, name, tuple(float(v) for v in vector))
+
+
+_Config = TypeVar("_Config")
+
+
+class _Replace:
+    def replace(self: _Config, **changes: Any) -> _Config:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+
+
+
+# ------------------------------------------------------------------------------------------ classifier systems
 @dataclass(frozen=True)
-class XCSConfig:
-    """Parameters of :class:`agents.XCS` (Butz & Wilson 2001; thesis §2.6.4)."""
+class _ClassifierFields(_Replace):
+    """The parameters of Butz & Wilson's XCS that every classifier-system config has, with XCS's
+    defaults (thesis §2.6.4). ``MOXCSConfig`` and ``ParetoXCSConfig`` redeclare the defaults they change."""
 
     n: int = 2000
     """`N`: the bound on the population's sum of numerosities (micro-classifiers)."""
     beta: float = 0.2
-    """`beta`: learning rate of prediction, prediction error, action-set size and fitness."""
+    """`beta`: learning rate of the prediction, error, action-set size and fitness (each a vector for
+    MOXCS), after the MAM rule's running mean while `exp < 1 / beta`."""
     alpha: float = 0.1
     """`alpha`: accuracy fall-off, `kappa = alpha (eps / eps_0) ** -nu` above `eps_0`."""
     epsilon_0: float = 0.5
@@ -148,10 +178,11 @@ class XCSConfig:
     theta_ga: int = 25
     """`theta_GA`: the GA runs in an action set whose mean time since its last GA exceeds this."""
     chi: float = 0.8
-    """`chi`: probability of two-point crossover in the GA."""
+    """`chi`: probability of two-point crossover in the GA (the child's prediction, error and fitness
+    are then the parents' means)."""
     mu: float = 0.01
     """`mu`: probability of mutating each condition gene, and the action, of a child (Butz & Wilson's
-    maze value)."""
+    maze value; the thesis used 0.001)."""
     theta_del: int = 20
     """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
     delta: float = 0.1
@@ -160,28 +191,34 @@ class XCSConfig:
     """`theta_sub`: experience a classifier needs before it may subsume others."""
     p_hash: float = 0.1
     """`P_#`: probability of a don't-care '#' per bit when covering (0.1: specific covering rules that
-    the GA generalises; with 0.33 and mu 0.04, 4 of 10 seeds stayed one cell short of optimal on Maze5
-    after 2000 problems)."""
-    p_i: float = 0.0
-    """`p_I`: initial prediction of a covering classifier."""
-    epsilon_i: float = 0.0
-    """`epsilon_I`: initial prediction error of a covering classifier."""
-    f_i: float = 0.01
-    """`F_I`: initial fitness of a covering classifier."""
+    the GA generalises; with 0.33 and mu 0.04, 4 of 10 XCS seeds stayed one cell short of optimal on
+    Maze5 after 2000 problems, and MOXCS stayed below 80 % %OP there at 400 problems)."""
+    p_i: float | tuple[float, ...] = 0.0
+    """`p_I`: initial prediction of a covering classifier: one value for every objective, or (MOXCS) a
+    tuple with one per objective (e.g. optimistic on a reward objective and pessimistic on a time
+    cost, so that untried actions attract the weights that value the reward and not those that value
+    time)."""
+    epsilon_i: float | tuple[float, ...] = 0.0
+    """`epsilon_I`: initial prediction error of a covering classifier, one value or (MOXCS) one per
+    objective (thesis §5.6.2 sets them per objective)."""
+    f_i: float | tuple[float, ...] = 0.01
+    """`F_I`: initial fitness of a covering classifier, one value or (MOXCS) one per objective."""
     p_explore: float = 1.0
     """`p_explr`: probability of a random action at each step of an explore problem (else greedy)."""
     theta_mna: int | None = None
-    """`theta_mna`: minimum number of actions in a match set before covering; None = every action."""
+    """`theta_mna`: minimum number of actions in a (weight's) match set before covering; None = every
+    action."""
     do_ga_subsumption: bool = True
-    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent."""
+    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent (of its
+    weight)."""
     do_action_set_subsumption: bool = False
-    """`doActionSetSubsumption`: the most general accurate classifier of an action set absorbs the more
-    specific ones (off by default: it overgeneralises in multi-step problems)."""
+    """`doActionSetSubsumption`: the most general accurate classifier of a (weight's) action set absorbs
+    the more specific ones (off by default: it overgeneralises in multi-step problems)."""
     selection: str = "tournament"
     """(no thesis symbol) Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"` (Butz et
-    al. 2003)."""
+    al. 2003), on the mean of a fitness vector."""
     tau: float = 0.4
-    """`tau`: tournament size as a fraction of the action set's micro-classifiers."""
+    """`tau`: tournament size as a fraction of the niche's micro-classifiers."""
     s_0: int = 1
     """`s_0`: for interval conditions (thesis §4.2.2), the largest spread of a covering interval around
     the input and the largest step of a mutated bound."""
@@ -191,16 +228,36 @@ class XCSConfig:
     crossover), `"crossover"` (thesis §5.4.1's `ch_a`: a child of crossover gets `epsilon_I` and `F_I`), or
     `"error"` (thesis §6.4: "all the child initial error equals epsilon", every child gets `epsilon_I`)."""
     explore_exploit: bool = True
-    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem, recorded in the
-    history; its steps are not in ``history.steps`` (the env takes about twice those steps)."""
+    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem (for one weight,
+    cycling), recorded in the history; its steps are not in ``history.steps`` (the env takes about twice
+    those steps)."""
+
+
+_COINRUN = {"theta_ga": 2000, "gamma": 0.9, "p_hash": 0.18, "mu": 0.04, "p_explore": 0.5, "alpha": 0.1,
+            "nu": 5.0, "beta": 0.2, "theta_del": 200, "delta": 0.1, "theta_sub": 20, "chi": 0.8,
+            "selection": "roulette", "child_initial": "crossover"}  # fmt: skip
+"""Thesis §5.4.1's settings, which every chapter 5 preset (XCS and MOXCS) starts from: "the number of
+actions and the minimum number of elements in the match set ... is 7, the probability of the system
+exploring the environment is 0.5, alpha and nu ... 0.1 and 5, ... beta is 0.2, theta_del = 200, delta
+0.1, theta_sub = 20, crossover rate ... 0.8", theta_GA 2000, gamma 0.9, P_# 0.18, mu 0.04 and `ch_a`
+(``child_initial="crossover"``); roulette selection as in Butz & Wilson."""
+
+_THREE_WEIGHTS = {"n_weights": 3, "n_neighbours": 2, "neighbour_update": True}
+"""MOXCS in chapter 5: three weights, [0, 1], [0.5, 0.5] and [1, 0] (§5.6.1: "trained and tested by
+MOXCS with three different weights"; §5.6.2 and after inherit "the parameters of MOXCS" of §5.6.1). The
+thesis names no neighbourhood: T = 2, each weight and its nearest, as for Mountain Car. The Tchebycheff
+neighbour update of §4.2.1 is on, as in every MOXCS preset."""
+
+
+
+@dataclass(frozen=True)
+class XCSConfig(_ClassifierFields):
+    """Parameters of :class:`agents.XCS` (Butz & Wilson 2001; thesis §2.6.4): the fields of
+    :class:`_ClassifierFields`, with its defaults."""
 
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=False)  # one objective: MOXCSConfig takes tuples
-        _check(self)
-
-    def replace(self, **changes: Any) -> XCSConfig:
-        """A copy with some fields changed (``dataclasses.replace``)."""
-        return dataclasses.replace(self, **changes)
+        first_failure(self, _classifier_rules(self, "selection"))
 
     @classmethod
     def literature_maze(cls) -> XCSConfig:
@@ -259,72 +316,26 @@ class XCSConfig:
 
 
 @dataclass(frozen=True)
-class MOXCSConfig:
-    """Parameters of :class:`agents.MOXCS` (thesis chapter 4, §4.2.1-4.2.2)."""
+class MOXCSConfig(_ClassifierFields):
+    """Parameters of :class:`agents.MOXCS` (thesis chapter 4, §4.2.1-4.2.2): the fields of
+    :class:`_ClassifierFields` and the decomposition's."""
 
     n: int = 20000
-    """`N`: the bound on the population's sum of numerosities, over all weights (the default gives each
-    of the 11 weights about the room XCS needs alone on Maze4; the thesis' 6000 is `thesis_maze()`)."""
+    """The default gives each of the 11 weights about the room XCS needs alone on Maze4 (the thesis'
+    6000 is `thesis_maze()`)."""
+    epsilon_0: float = 0.01
+    """On the normalised error: each objective's error divided by the range of its payoffs (§4.2.1: "the
+    error ... needs to be normalized between 0 and 1")."""
+    gamma: float = 0.9
+    """The discount of the vector payoff `P = r + gamma PA(a*)` (§4.2.1, eq 4.2)."""
+    theta_ga: int = 100
+    """100: every weight learns from every transition, so its niches fill four times faster than XCS's;
+    with Butz & Wilson's 25 the mazes needed more problems (the thesis used 500)."""
     n_weights: int = 11
-    """The number of evenly spread weight vectors `lambda^i` (§4.2.1 calls it `N`, after MOEA/D; not the
-    population bound `n`)."""
+    """`N` of §4.2.1 (after MOEA/D; not the population bound `n`): the number of evenly spread weight
+    vectors `lambda^i`."""
     n_neighbours: int = 3
     """`T` of §4.2.1: each weight's neighbourhood, its `T` nearest weights (Euclidean, itself included)."""
-    beta: float = 0.2
-    """`beta`: learning rate of prediction, error, action-set size and fitness vectors."""
-    alpha: float = 0.1
-    """`alpha`: accuracy fall-off, `kappa = alpha (eps / eps_0) ** -nu` above `eps_0`."""
-    epsilon_0: float = 0.01
-    """`epsilon_0`: accuracy threshold on the normalised error (each objective's error divided by the
-    range of its payoffs, §4.2.1: "the error ... needs to be normalized between 0 and 1")."""
-    nu: float = 5.0
-    """`nu`: exponent of the accuracy function."""
-    gamma: float = 0.9
-    """`gamma`: discount of the vector payoff `P = r + gamma PA(a*)` (§4.2.1, eq 4.2)."""
-    theta_ga: int = 100
-    """`theta_GA`: the GA of a weight runs when its action set's mean time since the last GA exceeds
-    this (100: every weight learns from every transition, so its niches fill four times faster than
-    XCS's; with Butz & Wilson's 25 the mazes needed more problems; the thesis used 500)."""
-    chi: float = 0.8
-    """`chi`: probability of crossover in the GA."""
-    mu: float = 0.01
-    """`mu`: probability of mutating each condition gene, and the action, of a child (Butz & Wilson's
-    maze value; the thesis used 0.001)."""
-    theta_del: int = 20
-    """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
-    delta: float = 0.1
-    """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
-    theta_sub: int = 20
-    """`theta_sub`: experience a classifier needs before it may subsume others."""
-    p_hash: float = 0.1
-    """`P_#`: probability of a don't-care '#' per bit when covering (0.1: specific covering rules, which
-    the GA generalises; with 0.33 Maze5 stayed below 80 % %OP at 400 problems in the seeds tried)."""
-    p_i: float | tuple[float, ...] = 0.0
-    """`p_I`: initial prediction of a covering classifier, one value for every objective, or a tuple
-    with one per objective (e.g. optimistic on a reward objective and pessimistic on a time cost, so
-    that untried actions attract the weights that value the reward and not those that value time)."""
-    epsilon_i: float | tuple[float, ...] = 0.0
-    """`epsilon_I`: initial prediction error of a covering classifier, one value for every objective or
-    a tuple with one per objective (thesis §5.6.2 sets them per objective)."""
-    f_i: float | tuple[float, ...] = 0.01
-    """`F_I`: initial fitness of a covering classifier, one value for every objective or a tuple with
-    one per objective."""
-    p_explore: float = 1.0
-    """`p_explr`: probability of a random action at each step of an explore problem."""
-    theta_mna: int | None = None
-    """`theta_mna`: minimum number of actions in a weight's match set before covering; None = all."""
-    do_ga_subsumption: bool = True
-    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent of its
-    weight."""
-    do_action_set_subsumption: bool = False
-    """`doActionSetSubsumption`: action-set subsumption within each weight's action set."""
-    selection: str = "tournament"
-    """(no thesis symbol) Parent selection of the GA: `"roulette"` or `"tournament"`, on the mean of the
-    fitness vector."""
-    tau: float = 0.4
-    """`tau`: tournament size as a fraction of the niche's micro-classifiers."""
-    s_0: int = 1
-    """`s_0` of §4.2.2: the largest covering spread of an interval and the largest mutation step."""
     normalise: bool = True
     """(no thesis symbol) §4.2.1: normalise each objective's prediction array to [0, 1] before the weighted
     sum (eq 4.1)."""
@@ -345,18 +356,10 @@ class MOXCSConfig:
     neighbour_update: bool = False
     """(no thesis symbol) §4.2.1 steps (3)-(4): after the GA, update the reference point `z*` and give a
     neighbour the child's prediction vector when the child is closer to `z*` in the Tchebycheff metric."""
-    child_initial: str = "averaged"
-    """(`ch_a` of thesis §5.4.1 and §6.4's rule) What a GA child's error and fitness vectors start from:
-    `"averaged"` (Butz & Wilson), `"crossover"` (thesis §5.4.1's `ch_a`: a child of crossover gets `epsilon_I`
-    and `F_I`) or `"error"` (thesis §6.4: every child gets `epsilon_I`); as
-    :attr:`XCSConfig.child_initial`."""
-    explore_exploit: bool = True
-    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem for one weight
-    (cycling); its steps are not in ``history.steps`` (the env takes about twice those steps)."""
 
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=True)
-        _check(self)
+        first_failure(self, _classifier_rules(self, "selection"))
         first_failure(self, [("n_weights", integer_field(self, "n_weights", 1))])
         if self.scalarisation not in SCALARISATIONS:
             raise ValueError(
@@ -364,10 +367,6 @@ class MOXCSConfig:
             )
         if not (integer_field(self, "n_neighbours", 1) and self.n_neighbours <= self.n_weights):
             raise ValueError(f"MOXCSConfig.n_neighbours must be in [1, n_weights], got {self.n_neighbours!r}")
-
-    def replace(self, **changes: Any) -> MOXCSConfig:
-        """A copy with some fields changed (``dataclasses.replace``)."""
-        return dataclasses.replace(self, **changes)
 
     @classmethod
     def thesis_maze(cls) -> MOXCSConfig:
@@ -483,3 +482,150 @@ class MOXCSConfig:
                    theta_ga=8_000_000, gamma=0.99, epsilon_i=0.01, p_i=0.01, f_i=0.01, mu=0.04,
                    theta_del=25, theta_sub=20, selection="roulette", p_explore=0.5,
                    neighbour_update=True, child_initial="error")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ParetoXCSConfig(_ClassifierFields):
+    """Parameters of :class:`agents.ParetoXCS` (thesis chapter 3): the fields of
+    :class:`_ClassifierFields`, with thesis §3.4's maze values as defaults, and the Pareto sets'."""
+
+    n: int = 6000
+    epsilon_0: float = 0.05
+    """On the set distance of normalised payoffs (each objective divided by the range of the payoffs
+    seen)."""
+    gamma: float = 0.9
+    """The discount of eq 3.1 and 3.4."""
+    theta_ga: int = 500
+    mu: float = 0.001
+    theta_del: int = 200
+    p_hash: float = 0.0
+    """0 (specific covering): with `mu` 0.001 and `theta_GA` 500 nothing would specialise an over-general
+    covering classifier, and Butz & Wilson's 0.33 leaves the THV ratio on Maze4 near 0.8
+    (docs/agents/pareto_xcs.md)."""
+    p_explore: float = 0.5
+    """`epsilon` of §3.2.2's epsilon-greedy exploration: the probability of a random action at each step
+    of an explore problem, else the A1/A2 choice."""
+    do_ga_subsumption: bool = False
+    explore_exploit: bool = False
+    selection: str = "A2"
+    """(A1/A2 in the thesis) Not the GA's (that is `ga_selection`): §3.2.2's most promising action, `"A1"`
+    most non-dominated vectors, `"A2"` largest hypervolume."""
+    ga_selection: str = "roulette"
+    """(no thesis symbol) Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"`."""
+    distance: str = "core"
+    """`||cl.P, cl.OP||` of eq 3.5: `"single"`-link, `"complete"`-link, `"core"` or `"jaccard"` (§3.2.1)."""
+    history_size: int | None = 32
+    """`|cl.H|`: the most next-step sets a classifier's history keeps (§3.2.1 keeps all: None); a full
+    history drops its least accurate set."""
+    tolerance: float = 1e-6
+    """(no thesis symbol) Two payoff vectors are the same (history, Jaccard) when each objective differs by at
+    most this share of its payoff range."""
+
+    def __post_init__(self) -> None:
+        _check_initial_values(self, per_objective=False)
+        first_failure(self, [
+            *_classifier_rules(self, "ga_selection"),
+            ("distance", self.distance in DISTANCES),
+            ("selection", self.selection in ACTION_SELECTIONS),
+            ("history_size", self.history_size is None or integer_field(self, "history_size", 1)),
+            ("tolerance", real_field(self.tolerance, 0.0)),
+        ])  # fmt: skip
+
+    @classmethod
+    def thesis_maze(cls, **changes: Any) -> ParetoXCSConfig:
+        """Thesis §3.4 (bi-objective Maze4/5/6): N = 6000, chi = 0.8, mu = 0.001, eps_0 = 0.05,
+        theta_del = 200, theta_sub = 20, GA subsumption off, theta_GA = 500; the rest "as recommended in
+        [14]" (Butz & Wilson: beta 0.2, alpha 0.1, nu 5, delta 0.1, roulette selection), gamma 0.9.
+        Unstated, chosen here: the exploration rate 0.5 (the thesis' XCS value, §5.4.1) and P_# = 0
+        (covering specific conditions: §4.1 notes that MO-XCS's tracing "removed the generalization
+        capability of XCS", and with mu = 0.001 and theta_GA = 500 nothing could specialise an
+        over-general covering classifier; see docs/agents/pareto_xcs.md). ``changes`` sets the distance
+        and selection, e.g. ``thesis_maze(distance="core", selection="A2")``."""
+        base = cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
+                   do_ga_subsumption=False, theta_ga=500, beta=0.2, alpha=0.1, nu=5.0, p_hash=0.0,
+                   delta=0.1, ga_selection="roulette", gamma=0.9, p_explore=0.5)  # fmt: skip
+        return base.replace(**changes) if changes else base
+
+
+# ------------------------------------------------------------------------------------------ tabular agents
+@dataclass(frozen=True)
+class _EpsilonGreedyFields(_Replace):
+    """The discount and the linear epsilon schedule every tabular config has, with Pareto Q-learning's
+    defaults (morl-baselines' schedule); ``QLearningConfig`` redeclares the defaults it changes."""
+
+    gamma: float = 0.9
+    """`gamma`: discount factor of the returns learned (PQL: `Q_set(s, a) = R(s, a) + gamma ND(s, a)`,
+    paper eq 9; Q-learning: `r + gamma max Q(s', .)`)."""
+    epsilon: float = 1.0
+    """`epsilon_0`: exploration rate of the epsilon-greedy choice at the first step."""
+    epsilon_final: float = 0.1
+    """`epsilon_min`: the exploration rate after `epsilon_decay_steps` steps (linear decay)."""
+    epsilon_decay_steps: int = 100_000
+    """`T_epsilon`: env steps over which `epsilon` falls linearly from `epsilon_0` to `epsilon_min` (0 =
+    `epsilon_min` from the start)."""
+
+
+@dataclass(frozen=True)
+class ParetoQLearningConfig(_EpsilonGreedyFields):
+    """Parameters of :class:`agents.ParetoQLearning` (symbols of Van Moffaert & Nowe 2014).
+
+    No thesis preset: chapter 4 compares MOXCS with PQL (§4.5) but gives none of PQL's settings;
+    :meth:`morl_baselines` is the reference implementation's."""
+
+    scoring: str = "hypervolume"
+    """(no symbol in the paper) The set evaluation mechanism (paper §4.2): `"hypervolume"` of each
+    action's Q-set, or `"cardinality"`, the number of its vectors that are non-dominated among all
+    actions' Q-sets in the state."""
+    ref_point: tuple[float, ...] | None = None
+    """`ref`: reference point of the hypervolume scoring. None: adaptive, `min(0, r_min) H - 1` per
+    objective, `r_min` the smallest reward seen and `H = 1 / (1 - gamma)` (the longest episode seen when
+    gamma = 1), so every reachable return dominates it."""
+    try_untried: bool = True
+    """(no symbol in the paper) Greedy choices take an action never tried in the state first (its
+    Q-set is unknown; the paper's empty set scores 0 and would never be chosen greedily). False:
+    untried actions score 0."""
+
+    def __post_init__(self) -> None:
+        first_failure(self, [
+            *_epsilon_rules(self),
+            ("scoring", self.scoring in SCORINGS),
+            ("ref_point", _is_vector(self.ref_point)),
+        ])  # fmt: skip
+        _store_vector(self, "ref_point")
+
+    @classmethod
+    def morl_baselines(cls) -> ParetoQLearningConfig:
+        """morl-baselines' ``PQL`` defaults (gamma 0.8, epsilon 1 -> 0.1 over 100,000 steps, hypervolume
+        scoring, no first try of untried actions), for like-for-like comparisons."""
+        return cls(gamma=0.8, epsilon=1.0, epsilon_final=0.1, epsilon_decay_steps=100_000, try_untried=False)
+
+
+@dataclass(frozen=True)
+class QLearningConfig(_EpsilonGreedyFields):
+    """Parameters of :class:`agents.QLearning` (symbols of Sutton & Barto 2018, §6.5).
+
+    No thesis preset: chapter 6 runs Q-learning as its Mountain Car baseline (§6.5) but gives none of
+    its settings."""
+
+    gamma: float = 0.99
+    epsilon: float = 0.1
+    epsilon_final: float = 0.0
+    epsilon_decay_steps: int = 60_000
+    alpha: float = 0.1
+    """`alpha`: step size of the update `Q += alpha (r + gamma max Q(s', .) - Q)`."""
+    q_init: float = 0.0
+    """`Q_0`: initial value of every `Q(s, a)`; 0 is optimistic for step-cost rewards such as Mountain
+    Car's, so untried actions get tried."""
+    weights: tuple[float, ...] | None = None
+    """`w`: scalarisation weights of a vector reward, `r = w . reward`. None: the reward must be scalar
+    (for example from MO-Gymnasium's ``LinearReward`` wrapper, as the benchmark harness does)."""
+
+    def __post_init__(self) -> None:
+        first_failure(self, [
+            ("alpha", real_field(self.alpha, 0.0, 1.0, open_low=True)),
+            *_epsilon_rules(self),
+            # beyond 1e15 a step reward of 1 is lost in float64 rounding: Q would never move
+            ("q_init", real_field(self.q_init, -Q_INIT_BOUND, Q_INIT_BOUND)),
+            ("weights", _is_vector(self.weights)),
+        ])  # fmt: skip
+        _store_vector(self, "weights")

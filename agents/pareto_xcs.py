@@ -21,143 +21,27 @@ See ``docs/agents/pareto_xcs.md``.
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from agents import _loading as loading
-from agents._checks import check_weights, first_failure, preference
+from agents._checks import check_weights, preference
 from agents._pareto import non_dominated
-from agents.config import SELECTIONS, bool_rules, integer_field, real_field
+from agents.config import ParetoXCSConfig
 from agents.history import History
 from agents.lcs.agent import VectorLCSAgent
 from agents.lcs.core import Weighting
-from agents.lcs.pareto_core import ParetoClassifierSystem, Rule, core_config
-from agents.lcs.pareto_sets import DISTANCES
+from agents.lcs.pareto_core import ParetoClassifierSystem, Rule
 from agents.lcs.tables import Explanation, RuleTable
 
 __all__ = ["ParetoXCS", "ParetoXCSConfig"]
 
-ACTION_SELECTIONS = ("A1", "A2")
-
-
-@dataclass(frozen=True)
-class ParetoXCSConfig:
-    """Parameters of :class:`agents.ParetoXCS` (thesis chapter 3; the XCS ones as Butz & Wilson)."""
-
-    distance: str = "core"
-    """`||cl.P, cl.OP||` of eq 3.5: `"single"`-link, `"complete"`-link, `"core"` or `"jaccard"` (§3.2.1)."""
-    selection: str = "A2"
-    """(A1/A2 in the thesis) §3.2.2's most promising action: `"A1"` most non-dominated vectors, `"A2"` largest
-    hypervolume."""
-    n: int = 6000
-    """`N`: the bound on the population's sum of numerosities (micro-classifiers)."""
-    beta: float = 0.2
-    """`beta`: learning rate of eq 3.5's error, the history sets' errors, action-set size and fitness."""
-    alpha: float = 0.1
-    """`alpha`: accuracy fall-off, `kappa = alpha (eps / eps_0) ** -nu` above `eps_0`."""
-    epsilon_0: float = 0.05
-    """`epsilon_0`: error below which a classifier is accurate, on the set distance of normalised payoffs
-    (each objective divided by the range of the payoffs seen)."""
-    nu: float = 5.0
-    """`nu`: exponent of the accuracy function."""
-    gamma: float = 0.9
-    """`gamma`: the discount of eq 3.1 and 3.4."""
-    theta_ga: int = 500
-    """`theta_GA`: the GA runs in an action set whose mean time since its last GA exceeds this."""
-    chi: float = 0.8
-    """`chi`: probability of two-point crossover in the GA (the child's `cl.R` is then the parents' mean)."""
-    mu: float = 0.001
-    """`mu`: probability of mutating each condition gene, and the action, of a child."""
-    theta_del: int = 200
-    """`theta_del`: experience after which a low fitness raises a classifier's deletion vote."""
-    delta: float = 0.1
-    """`delta`: fraction of the mean fitness below which an experienced classifier's vote is raised."""
-    theta_sub: int = 20
-    """`theta_sub`: experience a classifier needs before it may subsume others."""
-    p_hash: float = 0.0
-    """`P_#`: probability of a don't-care '#' per bit when covering. 0 (specific covering): with `mu`
-    0.001 and `theta_GA` 500 nothing would specialise an over-general covering classifier, and Butz &
-    Wilson's 0.33 leaves the THV ratio on Maze4 near 0.8 (docs/agents/pareto_xcs.md)."""
-    p_i: float = 0.0
-    """`p_I`: the initial `cl.R` (every objective) of a covering classifier."""
-    epsilon_i: float = 0.0
-    """`epsilon_I`: initial error of a covering classifier."""
-    f_i: float = 0.01
-    """`F_I`: initial fitness of a covering classifier."""
-    p_explore: float = 0.5
-    """`epsilon` of §3.2.2's epsilon-greedy exploration (`p_explr`): the probability of a random action
-    at each step of an explore problem, else the A1/A2 choice."""
-    theta_mna: int | None = None
-    """`theta_mna`: minimum number of actions in a match set before covering; None = every action."""
-    do_ga_subsumption: bool = False
-    """`doGASubsumption`: a child is absorbed by an accurate, experienced, more general parent."""
-    do_action_set_subsumption: bool = False
-    """`doActionSetSubsumption`: the most general accurate classifier of an action set absorbs the more
-    specific ones."""
-    ga_selection: str = "roulette"
-    """(no thesis symbol) Parent selection of the GA: `"roulette"` (Butz & Wilson) or `"tournament"`."""
-    tau: float = 0.4
-    """`tau`: tournament size as a fraction of the action set's micro-classifiers."""
-    s_0: int = 1
-    """`s_0` (§4.2.2): for interval conditions, the largest covering spread and mutation step."""
-    history_size: int | None = 32
-    """`|cl.H|`: the most next-step sets a classifier's history keeps (§3.2.1 keeps all: None); a full
-    history drops its least accurate set."""
-    tolerance: float = 1e-6
-    """(no thesis symbol) Two payoff vectors are the same (history, Jaccard) when each objective differs by at
-    most this share of its payoff range."""
-    explore_exploit: bool = False
-    """(no thesis symbol) Alternate each explore problem with an exploit (test) problem (A1/A2 greedy, no
-    learning)."""
-
-    def __post_init__(self) -> None:
-        try:
-            core_config(self)  # the XCS fields, validated by XCSConfig
-        except ValueError as error:  # name this class, not the core's view of it
-            raise ValueError(str(error).replace("XCSConfig.", "ParetoXCSConfig.", 1)) from None
-        first_failure(self, [
-            *bool_rules(self),  # its own fields, stored back as Python bools
-            ("distance", self.distance in DISTANCES),
-            ("selection", self.selection in ACTION_SELECTIONS),
-            ("ga_selection", self.ga_selection in SELECTIONS),
-            ("history_size", self.history_size is None or integer_field(self, "history_size", 1)),
-            ("tolerance", real_field(self.tolerance, 0.0)),
-        ])  # fmt: skip
-
-    def replace(self, **changes: Any) -> ParetoXCSConfig:
-        """A copy with some fields changed (``dataclasses.replace``)."""
-        return dataclasses.replace(self, **changes)
-
-    @classmethod
-    def thesis_maze(cls, **changes: Any) -> ParetoXCSConfig:
-        """Thesis §3.4 (bi-objective Maze4/5/6): N = 6000, chi = 0.8, mu = 0.001, eps_0 = 0.05,
-        theta_del = 200, theta_sub = 20, GA subsumption off, theta_GA = 500; the rest "as recommended in
-        [14]" (Butz & Wilson: beta 0.2, alpha 0.1, nu 5, delta 0.1, roulette selection), gamma 0.9.
-        Unstated, chosen here: the exploration rate 0.5 (the thesis' XCS value, §5.4.1) and P_# = 0
-        (covering specific conditions: §4.1 notes that MO-XCS's tracing "removed the generalization
-        capability of XCS", and with mu = 0.001 and theta_GA = 500 nothing could specialise an
-        over-general covering classifier; see docs/agents/pareto_xcs.md). ``changes`` sets the distance
-        and selection, e.g. ``thesis_maze(distance="core", selection="A2")``."""
-        base = cls(n=6000, chi=0.8, mu=0.001, epsilon_0=0.05, theta_del=200, theta_sub=20,
-                   do_ga_subsumption=False, theta_ga=500, beta=0.2, alpha=0.1, nu=5.0, p_hash=0.0,
-                   delta=0.1, ga_selection="roulette", gamma=0.9, p_explore=0.5)  # fmt: skip
-        return base.replace(**changes) if changes else base
-
 
 class ParetoXCS(VectorLCSAgent):
-    """MO-XCS for a vector-reward Gymnasium env with a ``Discrete`` action space; see the module docstring.
-
-    Args:
-        observation_space: ``MultiBinary`` or binary ``Box`` (ternary conditions), ``MultiDiscrete``,
-            integer ``Box`` or ``Discrete`` (interval conditions); anything else is a ``TypeError``.
-        action_space: ``Discrete``.
-        reward_dim: the number of objectives ``m``.
-        config: a :class:`ParetoXCSConfig` (defaults if omitted).
-        seed: seeds the agent's one ``np.random.Generator``.
-        action_names: names shown by ``rules()``/``explain()`` (else read from the env if it has them).
+    """MO-XCS for a vector-reward Gymnasium env with a ``Discrete`` action space, configured by a
+    :class:`~agents.config.ParetoXCSConfig` (the arguments are :class:`~agents.lcs.agent.LCSAgent`'s);
+    see the module docstring.
     """
 
     config_class = ParetoXCSConfig

@@ -13,89 +13,22 @@ first sight (no state is assumed to be the start), and the per-step work runs in
 
 from __future__ import annotations
 
-import dataclasses
-import os
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from agents import _loading as loading
-from agents import _tabular as tab
-from agents._checks import (
-    check_action_space,
-    check_env_spaces,
-    check_problems,
-    check_reward_dim,
-    check_seed,
-    check_vector,
-    first_failure,
-    preference,
-)
+from agents._checks import check_reward_dim, check_vector, preference
 from agents._pareto import DOMINATES, compare, hypervolume_2d, nd_filter, non_dominated
-from agents._tabular import jit
-from agents.history import History, after_problem
+from agents._tabular import TabularAgent, argmax_random, finite_or_none
+from agents.config import ParetoQLearningConfig
+from agents.lcs.backend import jit
 
 __all__ = ["ParetoQLearning", "ParetoQLearningConfig"]
 
-VERSION = 1
-SCORINGS = ("hypervolume", "cardinality")
 _SCORE_CODE = {"hypervolume": 0, "cardinality": 1}
 _INITIAL_STATES = 64
 _INITIAL_SET_CAPACITY = 8
-
-
-@dataclass(frozen=True)
-class ParetoQLearningConfig:
-    """Parameters of :class:`agents.ParetoQLearning` (symbols of Van Moffaert & Nowe 2014).
-
-    No thesis preset: chapter 4 compares MOXCS with PQL (§4.5) but gives none of PQL's settings;
-    :meth:`morl_baselines` is the reference implementation's."""
-
-    gamma: float = 0.9
-    """`gamma`: discount factor of the Q-sets, `Q_set(s, a) = R(s, a) + gamma ND(s, a)` (paper eq 9)."""
-    epsilon: float = 1.0
-    """`epsilon_0`: exploration rate of the epsilon-greedy choice at the first step."""
-    epsilon_final: float = 0.1
-    """`epsilon_min`: the exploration rate after `epsilon_decay_steps` steps (linear decay)."""
-    epsilon_decay_steps: int = 100_000
-    """`T_epsilon`: env steps over which `epsilon` falls linearly from `epsilon_0` to `epsilon_min`
-    (morl-baselines' schedule; 0 = `epsilon_min` from the start)."""
-    scoring: str = "hypervolume"
-    """(no symbol in the paper) The set evaluation mechanism (paper §4.2): `"hypervolume"` of each
-    action's Q-set, or `"cardinality"`, the number of its vectors that are non-dominated among all
-    actions' Q-sets in the state."""
-    ref_point: tuple[float, ...] | None = None
-    """`ref`: reference point of the hypervolume scoring. None: adaptive, `min(0, r_min) H - 1` per
-    objective, `r_min` the smallest reward seen and `H = 1 / (1 - gamma)` (the longest episode seen when
-    gamma = 1), so every reachable return dominates it."""
-    try_untried: bool = True
-    """(no symbol in the paper) Greedy choices take an action never tried in the state first (its
-    Q-set is unknown; the paper's empty set scores 0 and would never be chosen greedily). False:
-    untried actions score 0."""
-
-    def __post_init__(self) -> None:
-        first_failure(
-            self,
-            [
-                *tab.epsilon_rules(self),
-                ("scoring", self.scoring in SCORINGS),
-                ("ref_point", self.ref_point is None or (isinstance(self.ref_point, list | tuple) and len(self.ref_point) >= 1)),
-            ],
-        )
-        if self.ref_point is not None:
-            ref_point = check_vector(self.ref_point, len(self.ref_point), "ParetoQLearningConfig.ref_point")
-            object.__setattr__(self, "ref_point", tuple(float(v) for v in ref_point))
-
-    def replace(self, **changes: Any) -> ParetoQLearningConfig:
-        """A copy with some fields changed (``dataclasses.replace``)."""
-        return dataclasses.replace(self, **changes)
-
-    @classmethod
-    def morl_baselines(cls) -> ParetoQLearningConfig:
-        """morl-baselines' ``PQL`` defaults (gamma 0.8, epsilon 1 -> 0.1 over 100,000 steps, hypervolume
-        scoring, no first try of untried actions), for like-for-like comparisons."""
-        return cls(gamma=0.8, epsilon=1.0, epsilon_final=0.1, epsilon_decay_steps=100_000, try_untried=False)
 
 
 # ------------------------------------------------------------------------------------------ kernels
@@ -172,23 +105,6 @@ def _scores(counts, rmean, nd, nd_len, s, gamma, ref, mode, try_untried, buf, ow
 
 
 @jit
-def _choose(scores, u):
-    """The best-scoring action, ties broken by the uniform draw ``u``."""
-    best = scores.max()
-    ties = 0
-    for b in range(scores.shape[0]):
-        if scores[b] == best:
-            ties += 1
-    pick = min(int(u * ties), ties - 1)
-    for b in range(scores.shape[0]):
-        if scores[b] == best:
-            if pick == 0:
-                return b
-            pick -= 1
-    return 0
-
-
-@jit
 def _greedy_linear(counts, rmean, nd, nd_len, s, gamma, w):
     """The tried action with the largest ``max_v w . (R + gamma v)`` in ``s`` (-1 if none was tried)."""
     n_actions = counts.shape[1]
@@ -209,7 +125,7 @@ def _greedy_linear(counts, rmean, nd, nd_len, s, gamma, w):
 
 
 # ------------------------------------------------------------------------------------------ agent
-class ParetoQLearning:
+class ParetoQLearning(TabularAgent):
     """Pareto Q-learning: learns every Pareto-optimal deterministic stationary policy's return at once.
 
     ``learn`` runs explore episodes; ``predict_front(obs)`` is the learned non-dominated set of returns
@@ -218,6 +134,7 @@ class ParetoQLearning:
     """
 
     config_class = ParetoQLearningConfig
+    VERSION = 1
 
     def __init__(
         self,
@@ -228,29 +145,15 @@ class ParetoQLearning:
         config: ParetoQLearningConfig | None = None,
         seed: int | None = None,
     ) -> None:
-        if config is None:
-            config = ParetoQLearningConfig()
-        if not isinstance(config, ParetoQLearningConfig):
-            raise TypeError(f"config must be a ParetoQLearningConfig, got {type(config).__name__}")
-        name = type(self).__name__
-        self.n_actions = check_action_space(name, action_space)
-        self.states = tab.StateIndex(name, observation_space)
+        super().__init__(observation_space, action_space, config, seed)
         self.reward_dim = check_reward_dim(reward_dim)
-        if config.scoring == "hypervolume" and self.reward_dim != 2:
+        if self.config.scoring == "hypervolume" and self.reward_dim != 2:
             raise NotImplementedError(
                 f"hypervolume scoring is implemented for 2 objectives, not {self.reward_dim}: use "
                 "ParetoQLearningConfig(scoring='cardinality')"
             )
-        if config.ref_point is not None and len(config.ref_point) != self.reward_dim:
-            raise ValueError(f"ref_point must have {self.reward_dim} entries, got {config.ref_point!r}")
-        self.observation_space = observation_space
-        self.action_space = action_space
-        self.action_start = int(action_space.start)
-        self.config = config
-        self.seed = check_seed(seed)
-        self.rng = np.random.default_rng(self.seed)
-        self.t = 0  # env steps learned so far, over all learn calls (drives the epsilon schedule)
-        self.episodes = 0
+        if self.config.ref_point is not None and len(self.config.ref_point) != self.reward_dim:
+            raise ValueError(f"ref_point must have {self.reward_dim} entries, got {self.config.ref_point!r}")
         self.reward_min = np.full(self.reward_dim, np.inf)
         self.longest_episode = 0
         self._allocate(_INITIAL_STATES, _INITIAL_SET_CAPACITY)
@@ -291,16 +194,6 @@ class ParetoQLearning:
             self._grow_states()
         return s
 
-    @property
-    def n_states(self) -> int:
-        """The number of distinct observations seen."""
-        return len(self.states)
-
-    def epsilon(self) -> float:
-        """The exploration rate at the current step of the schedule."""
-        c = self.config
-        return tab.linear_epsilon(c.epsilon, c.epsilon_final, c.epsilon_decay_steps, self.t)
-
     def reference_point(self) -> np.ndarray:
         """The reference point of the hypervolume scoring (the config's, else the adaptive one)."""
         if self.config.ref_point is not None:
@@ -311,73 +204,34 @@ class ParetoQLearning:
         return low * horizon - 1.0
 
     # ------------------------------------------------------------------------------ learning
-    def learn(self, env: Any, n_problems: int, callback: Any = None, progress: bool = False) -> History:
-        """Run ``n_problems`` explore episodes in ``env``, continuing from where the last call stopped.
+    def _begin_episode(self) -> np.ndarray:
+        self._ref = self.reference_point()  # fixed for the episode
+        return np.zeros(self.reward_dim)
 
-        The first reset of each call is seeded from the agent's generator, so the agent's seed (and
-        state, after ``load``) fixes the run. ``callback(agent, problem, history)`` runs after every
-        episode; returning ``False`` stops. ``progress`` prints a bar to stderr. Returns the
-        :class:`~agents.History` of this call.
-        """
-        n_problems = check_problems(n_problems)  # before any draw: a refused call changes nothing
-        check_env_spaces(self, env)
+    def _greedy(self, s: int, u: float) -> int:
         c = self.config
-        gamma = c.gamma
-        mode = _SCORE_CODE[c.scoring]
-        history = History()
-        if n_problems == 0:
-            return history
-        seed: int | None = int(self.rng.integers(2**31 - 1))
-        rng = self.rng
-        for problem in range(n_problems):
-            obs, _ = env.reset(seed=seed)
-            seed = None
-            s = self._state(obs)
-            ret = np.zeros(self.reward_dim)
-            discount = 1.0
-            steps = 0
-            ref = self.reference_point()
-            while True:
-                eps = tab.linear_epsilon(c.epsilon, c.epsilon_final, c.epsilon_decay_steps, self.t)
-                u_explore, u_pick = rng.random(2)
-                if u_explore < eps:
-                    a = min(int(u_pick * self.n_actions), self.n_actions - 1)
-                else:
-                    _scores(
-                        self.counts, self.rmean, self.nd, self.nd_len, s, gamma, ref, mode,
-                        c.try_untried, self._buf, self._owner, self._score,
-                    )  # fmt: skip
-                    a = _choose(self._score, u_pick)
-                obs, reward, terminated, truncated, _ = env.step(a + self.action_start)
-                r = np.asarray(reward, dtype=np.float64).reshape(-1)
-                if r.shape[0] != self.reward_dim:
-                    raise ValueError(f"the env's reward {reward!r} has not {self.reward_dim} objectives")
-                s_next = self._state(obs)
-                size = _update(
-                    self.counts, self.rmean, self.nd, self.nd_len, s, a, r, s_next, bool(terminated),
-                    gamma, self._buf, self._out,
-                )  # fmt: skip
-                if size > self.nd.shape[2]:
-                    out = self._out[:size].copy()
-                    self._grow_sets(size)
-                    self.nd[s, a, :size] = out
-                    self.nd_len[s, a] = size
-                np.minimum(self.reward_min, r, out=self.reward_min)
-                ret += discount * r
-                discount *= gamma
-                steps += 1
-                self.t += 1
-                s = s_next
-                if terminated or truncated:
-                    break
-            self.episodes += 1
-            self.longest_episode = max(self.longest_episode, steps)
-            history.steps.append(steps)
-            history.returns.append(ret)
-            history.epsilon.append(self.epsilon())
-            if not after_problem(self, problem, n_problems, history, callback, progress):
-                break
-        return history
+        _scores(self.counts, self.rmean, self.nd, self.nd_len, s, c.gamma, self._ref, _SCORE_CODE[c.scoring],
+                c.try_untried, self._buf, self._owner, self._score)  # fmt: skip
+        return argmax_random(self._score, u)
+
+    def _reward(self, reward: Any) -> np.ndarray:
+        r = np.asarray(reward, dtype=np.float64).reshape(-1)
+        if r.shape[0] != self.reward_dim:
+            raise ValueError(f"the env's reward {reward!r} has not {self.reward_dim} objectives")
+        return r
+
+    def _update(self, s: int, a: int, r: np.ndarray, s_next: int, terminal: bool) -> None:
+        size = _update(self.counts, self.rmean, self.nd, self.nd_len, s, a, r, s_next, terminal,
+                       self.config.gamma, self._buf, self._out)  # fmt: skip
+        if size > self.nd.shape[2]:
+            out = self._out[:size].copy()
+            self._grow_sets(size)
+            self.nd[s, a, :size] = out
+            self.nd_len[s, a] = size
+        np.minimum(self.reward_min, r, out=self.reward_min)
+
+    def _end_episode(self, steps: int) -> None:
+        self.longest_episode = max(self.longest_episode, steps)
 
     # ------------------------------------------------------------------------------ queries
     def _known(self, obs: Any) -> int:
@@ -456,84 +310,51 @@ class ParetoQLearning:
         return (self.action_start + action, follow) if return_next else self.action_start + action
 
     # ------------------------------------------------------------------------------ persistence
-    def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the agent to one ``.npz`` (atomically): config, spaces, tables, the observations' index,
-        the step count and the generator's state, so ``load`` continues learning exactly as this would."""
-        n = self.n_states
-        meta = {
-            "agent": type(self).__name__,
-            "version": VERSION,
-            "config": dataclasses.asdict(self.config),
-            "observation_space": tab.space_spec(self.observation_space),
-            "action_space": tab.space_spec(self.action_space),
-            "reward_dim": self.reward_dim,
-            "seed": self.seed,
-            "t": self.t,
-            "episodes": self.episodes,
-            "longest_episode": self.longest_episode,
-            "reward_min": [tab.finite_or_none(v) for v in self.reward_min],
-            "rng": self.rng.bit_generator.state,
-        }
-        arrays = {
-            "observations": self.states.observations(),
-            "counts": self.counts[:n],
-            "rmean": self.rmean[:n],
-            "nd": self.nd[:n],
-            "nd_len": self.nd_len[:n],
-        }
-        tab.save_npz(path, meta, arrays)
-
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> ParetoQLearning:
-        """Read an agent written by ``save``; a truncated, foreign or other-agent file is a ``ValueError``."""
-        meta, arrays = tab.load_npz(path, cls.__name__, VERSION)
-        try:
-            config = ParetoQLearningConfig(**meta["config"])
-            reward_dim = loading.number(meta, "reward_dim", 1)
-            loading.array(arrays, "rmean", "float", (None, None, reward_dim))  # the objectives saved
-            agent = cls(
-                tab.space_from_spec(meta["observation_space"]),
-                tab.space_from_spec(meta["action_space"]),
-                reward_dim=reward_dim,
-                config=config,
-                seed=meta["seed"],
-            )
-            observations = loading.observations(arrays, agent.observation_space)
-            n = len(observations)
-            a, d = agent.n_actions, agent.reward_dim
-            counts = loading.array(arrays, "counts", "int", (n, a), low=0)
-            rmean = loading.array(arrays, "rmean", "float", (n, a, d))
-            nd = loading.array(arrays, "nd", "float", (n, a, None, d))
-            capacity = nd.shape[2]
-            loading.require(capacity >= 1, "saved field 'nd' holds sets of capacity 0")
-            nd_len = loading.array(arrays, "nd_len", "int", (n, a), low=0, high=capacity)
-            reward_min = meta["reward_min"]
-            loading.require(
-                isinstance(reward_min, list) and len(reward_min) == d
-                and all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)) for v in reward_min),
-                f"saved value 'reward_min' must be {d} finite numbers or nulls, got {reward_min!r}",
-            )  # fmt: skip
-            agent.states.restore(observations)
-            agent._allocate(max(n, _INITIAL_STATES), capacity)
-            agent.counts[:n] = counts
-            agent.rmean[:n] = rmean
-            agent.nd[:n] = nd
-            agent.nd_len[:n] = nd_len
-            agent.t = loading.number(meta, "t", 0)
-            agent.episodes = loading.number(meta, "episodes", 0)
-            agent.longest_episode = loading.number(meta, "longest_episode", 0)
-            agent.reward_min = np.array([np.inf if v is None else v for v in reward_min], dtype=float)
-            loading.generator_state(agent.rng, meta["rng"])
-        except (KeyError, TypeError, ValueError, OverflowError) as exc:
-            raise ValueError(f"{path} is missing or has malformed agent data: {exc}") from exc
-        return agent
+    def _rebuild(cls, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> ParetoQLearning:
+        config = ParetoQLearningConfig(**meta["config"])
+        reward_dim = loading.number(meta, "reward_dim", 1)
+        loading.array(arrays, "rmean", "float", (None, None, reward_dim))  # the objectives saved
+        observation_space, action_space = cls._spaces(meta)
+        return cls(observation_space, action_space, reward_dim=reward_dim, config=config, seed=meta["seed"])
 
-    def __repr__(self) -> str:
-        return (
-            f"ParetoQLearning(observation_space={self.observation_space}, action_space={self.action_space}, "
-            f"reward_dim={self.reward_dim}, states={self.n_states}, steps={self.t}, "
-            f"backend={tab.backend_name()})"
-        )
+    def _save_meta(self) -> dict[str, Any]:
+        return {"reward_dim": self.reward_dim}
+
+    def _save_counters(self) -> dict[str, Any]:
+        return {
+            "longest_episode": self.longest_episode,
+            "reward_min": [finite_or_none(v) for v in self.reward_min],
+        }
+
+    def _save_tables(self) -> dict[str, np.ndarray]:
+        n = self.n_states
+        return {"counts": self.counts[:n], "rmean": self.rmean[:n], "nd": self.nd[:n], "nd_len": self.nd_len[:n]}
+
+    def _load_tables(self, meta: dict[str, Any], arrays: dict[str, np.ndarray], n: int) -> None:
+        a, d = self.n_actions, self.reward_dim
+        counts = loading.array(arrays, "counts", "int", (n, a), low=0)
+        rmean = loading.array(arrays, "rmean", "float", (n, a, d))
+        nd = loading.array(arrays, "nd", "float", (n, a, None, d))
+        capacity = nd.shape[2]
+        loading.require(capacity >= 1, "saved field 'nd' holds sets of capacity 0")
+        nd_len = loading.array(arrays, "nd_len", "int", (n, a), low=0, high=capacity)
+        reward_min = meta["reward_min"]
+        loading.require(
+            isinstance(reward_min, list) and len(reward_min) == d
+            and all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)) for v in reward_min),
+            f"saved value 'reward_min' must be {d} finite numbers or nulls, got {reward_min!r}",
+        )  # fmt: skip
+        self._allocate(max(n, _INITIAL_STATES), capacity)
+        self.counts[:n] = counts
+        self.rmean[:n] = rmean
+        self.nd[:n] = nd
+        self.nd_len[:n] = nd_len
+        self.longest_episode = loading.number(meta, "longest_episode", 0)
+        self.reward_min = np.array([np.inf if v is None else v for v in reward_min], dtype=float)
+
+    def _repr_extra(self) -> str:
+        return f"reward_dim={self.reward_dim}, "
 
 
 def _extend(array: np.ndarray, n: int) -> np.ndarray:

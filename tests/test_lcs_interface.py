@@ -13,7 +13,7 @@ import pytest
 from mo_gymnasium.wrappers import LinearReward
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
-from agents import MOXCS, XCS, MOXCSConfig, XCSConfig
+from agents import MOXCS, XCS, MOXCSConfig, ParetoQLearningConfig, ParetoXCSConfig, QLearningConfig, XCSConfig
 from agents import config as config_module
 
 
@@ -155,41 +155,60 @@ def test_action_names_come_from_the_env_or_the_caller():
     assert named.action_names == ("left", "right")
 
 
-@pytest.mark.parametrize("cls", [XCSConfig, MOXCSConfig])
-def test_every_config_field_has_a_docstring_with_a_symbol(cls):
-    source = inspect.getsource(config_module)
-    tree = ast.parse(source)
-    node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls.__name__)
-    docs = {}
-    body = node.body
-    for i, stmt in enumerate(body):
-        if isinstance(stmt, ast.AnnAssign) and isinstance(stmt.target, ast.Name):
-            nxt = body[i + 1] if i + 1 < len(body) else None
-            is_doc = isinstance(nxt, ast.Expr) and isinstance(getattr(nxt, "value", None), ast.Constant)
-            docs[stmt.target.id] = nxt.value.value if is_doc else None  # type: ignore[union-attr]
-    fields = [f.name for f in dataclasses.fields(cls)]
-    assert set(fields) == set(docs)
-    for name in fields:
-        assert docs[name], f"{cls.__name__}.{name} has no docstring"
-    for name in (
-        "n",
-        "beta",
-        "gamma",
-        "theta_ga",
-        "p_hash",
-        "epsilon_0",
-        "theta_del",
-        "theta_sub",
-        "chi",
-        "mu",
-    ):
-        assert "`" in docs[name], name
-    assert "`gamma`" in docs["gamma"] and "`N`" in docs["n"] and "`P_#`" in docs["p_hash"]
+CONFIGS = [XCSConfig, MOXCSConfig, ParetoXCSConfig, ParetoQLearningConfig, QLearningConfig]
+
+
+def field_docstrings() -> dict[str, dict[str, str | None]]:
+    """Per class of ``agents/config.py``: each field it declares and the docstring under it (None if bare)."""
+    tree = ast.parse(inspect.getsource(config_module))
+    out = {}
+    for node in (n for n in tree.body if isinstance(n, ast.ClassDef)):
+        docs = {}
+        for stmt, nxt in zip(node.body, [*node.body[1:], None], strict=True):
+            if isinstance(stmt, ast.AnnAssign) and isinstance(stmt.target, ast.Name):
+                is_doc = isinstance(nxt, ast.Expr) and isinstance(nxt.value, ast.Constant)
+                docs[stmt.target.id] = nxt.value.value if is_doc else None  # type: ignore[union-attr]
+        out[node.name] = docs
+    return out
+
+
+@pytest.mark.parametrize("cls", CONFIGS)
+def test_every_config_field_is_documented_once_with_its_symbol_first(cls):
+    """A field's meaning is the docstring of the base-most class declaring it, and starts with its symbol
+    (or says it has none); a subclass that redeclares a field only to change its default may add why."""
+    classes = field_docstrings()
+    for field in dataclasses.fields(cls):
+        docs = [classes[k.__name__][field.name] for k in cls.__mro__ if field.name in classes.get(k.__name__, {})]
+        meaning = docs[-1]
+        assert meaning, f"{cls.__name__}.{field.name} has no docstring"
+        assert meaning.startswith(("`", "(")), f"{cls.__name__}.{field.name}: the symbol comes first"
+    for name in ("n", "beta", "gamma", "theta_ga", "p_hash", "epsilon_0", "theta_del", "theta_sub", "chi", "mu"):
+        if name in {f.name for f in dataclasses.fields(cls)}:
+            assert classes["_ClassifierFields"][name].startswith("`"), name
     presets = [m for m in vars(cls) if m.startswith("thesis_")]
-    assert presets
     for m in presets:
         assert "§" in getattr(cls, m).__doc__, m
         assert isinstance(getattr(cls, m)(), cls)
+
+
+def test_no_field_docstring_is_written_twice():
+    texts = [doc for docs in field_docstrings().values() for doc in docs.values() if doc]
+    repeated = {doc[:60] for doc in texts if texts.count(doc) > 1}
+    assert not repeated
+
+
+def test_the_configs_and_presets_are_defined_in_agents_config_alone():
+    import re
+    from pathlib import Path
+
+    import agents
+
+    for cls in CONFIGS:
+        assert cls.__module__ == "agents.config" and getattr(agents, cls.__name__) is cls
+    for path in Path(agents.__file__).parent.rglob("*.py"):
+        if path.name != "config.py":
+            text = path.read_text()
+            assert not re.search(r"def thesis_\w+|^class \w+Config\b", text, re.MULTILINE), path
 
 
 def _vector_agents():

@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 
 import mo_lcs_envs  # noqa: F401  (registers the ids)
 from agents import _pareto as pareto
-from agents import _tabular as tab
 from agents import pql as pql_module
+from agents.lcs import backend
 from agents.pql import ParetoQLearning, ParetoQLearningConfig
 from mo_lcs_envs.evaluation import evaluate
 from mo_lcs_envs.evaluation.hypervolume import hypervolume as reference_hypervolume
@@ -135,6 +135,11 @@ points_3d = st.lists(
 ).map(lambda rows: np.array(rows, dtype=np.float64).reshape(-1, 3))
 
 
+def python_form(kernel):
+    """A kernel as Python runs it: numba's dispatcher keeps the plain function as ``py_func``."""
+    return getattr(kernel, "py_func", kernel)
+
+
 def brute_non_dominated(points: np.ndarray) -> set[tuple[float, ...]]:
     rows = {tuple(p) for p in points}
     return {p for p in rows if not any(all(q[k] >= p[k] for k in range(len(p))) and q != p for q in rows)}
@@ -143,7 +148,7 @@ def brute_non_dominated(points: np.ndarray) -> set[tuple[float, ...]]:
 @settings(max_examples=200, deadline=None)
 @given(st.one_of(points_2d, points_3d))
 def test_nd_filter_matches_brute_force_on_both_paths(points):
-    for fn in (pareto.nd_filter, pareto.nd_filter.py_func):
+    for fn in (pareto.nd_filter, python_form(pareto.nd_filter)):
         out = np.zeros_like(points)
         count = fn(points, len(points), out)
         kept = out[:count]
@@ -157,7 +162,7 @@ def test_nd_filter_matches_brute_force_on_both_paths(points):
 def test_hypervolume_2d_is_exact(points, ref):
     ref = np.array(ref, dtype=np.float64)
     expected = reference_hypervolume(points, ref) if len(points) else 0.0
-    for fn in (pareto.hypervolume_2d, pareto.hypervolume_2d.py_func):
+    for fn in (pareto.hypervolume_2d, python_form(pareto.hypervolume_2d)):
         assert fn(points, len(points), ref) == pytest.approx(expected, abs=1e-12)
 
 
@@ -206,25 +211,6 @@ def dataclasses_frozen_error():
     import dataclasses
 
     return dataclasses.FrozenInstanceError
-
-
-def test_every_config_field_has_a_docstring_naming_its_symbol():
-    import ast
-    import inspect
-
-    tree = ast.parse(inspect.getsource(pql_module))
-    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "ParetoQLearningConfig")
-    body = cls.body
-    fields = [
-        (i, n.target.id)
-        for i, n in enumerate(body)
-        if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)
-    ]
-    assert {name for _, name in fields} >= {"gamma", "epsilon", "scoring", "ref_point"}
-    for i, name in fields:
-        doc = body[i + 1]
-        assert isinstance(doc, ast.Expr) and isinstance(doc.value, ast.Constant), name
-        assert doc.value.value.startswith(("`", "(no symbol")), name  # the symbol first
 
 
 @pytest.mark.parametrize(
@@ -444,12 +430,12 @@ def test_harness_builds_and_runs_it():
     assert agent.act(env.reset(seed=0)[0], np.array([0.1, 0.9])) in range(4)
 
 
-@pytest.mark.skipif(not tab.NUMBA_ENABLED, reason="without numba both sides are the Python path")
+@pytest.mark.skipif(not backend.numba_selected(), reason="without numba both sides are the Python path")
 def test_numba_and_python_paths_learn_identically(monkeypatch):
     env = gym.make("MOMaze4-v0", obs_mode="position")
     compiled = make(env, seed=5)
     compiled_history = compiled.learn(env, 40)
-    for name in ("_update", "_scores", "_choose", "_greedy_linear", "nd_filter", "hypervolume_2d"):
+    for name in ("_update", "_scores", "argmax_random", "_greedy_linear", "nd_filter", "hypervolume_2d"):
         monkeypatch.setattr(pql_module, name, getattr(pql_module, name).py_func)
     plain = make(env, seed=5)
     plain_history = plain.learn(env, 40)

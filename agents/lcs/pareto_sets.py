@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-DISTANCES = ("single", "complete", "core", "jaccard")
+from agents.config import DISTANCES
 
 
 def same_set(a: np.ndarray, b: np.ndarray, span: np.ndarray, tol: float) -> bool:
