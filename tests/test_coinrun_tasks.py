@@ -1,11 +1,13 @@
 """The CoinRun task objects (``coinrun/tasks.py``), one unit test each: reward space, per-decision
-reward, and how an outcome scores on the front."""
+reward, how an outcome scores on the front, and the bounds on the rest of an episode."""
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import mo_lcs_envs  # noqa: F401  (registers the ids)
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.envs.coinrun.tasks import (
     TASKS,
@@ -16,6 +18,7 @@ from mo_lcs_envs.envs.coinrun.tasks import (
     check_coin_values,
     make_task,
 )
+from mo_lcs_envs.evaluation import default_weights
 
 TWO_COINS = {(4, 1): "2", (6, 9): "1"}
 NEAR = (4, 1, "2")
@@ -81,3 +84,47 @@ def test_tasks_are_hashable_values_and_bad_names_or_values_are_refused():
     for bad in ({"1": 60.0}, {"1": 60.0, "2": -1.0}, {"1": float("nan"), "2": 30.0}):
         with pytest.raises(ValueError, match="coin_values"):
             check_coin_values(bad)
+
+
+def test_the_tail_bounds_of_each_task():
+    weights = np.array([[0.0, 1.0], [0.5, 0.5], [1.0, 0.0]])
+    lo, hi = CoinTask().tail_bounds(np.ones((1, 1)), 0.9, [FAR], None)
+    assert lo.tolist() == [0.0] and hi.tolist() == [1000.0]
+    lo, hi = ActionBias().tail_bounds(weights, 0.9, [FAR], None)
+    # for ever a right-jump bonus (1500 w0 at gamma 0.9) or one last decision of bonus and coin
+    assert lo.tolist() == [0.0] * 3 and hi == pytest.approx([1000.0, 750.0, 1500.0])
+    lo, hi = StepVsReward().tail_bounds(weights, 0.9, [NEAR, FAR], None)
+    assert lo == pytest.approx([-10.0, -5.0, 0.0]) and hi == pytest.approx([-1.0, 29.5, 60.0])  # one coin
+    lo, hi = MultiCoin().tail_bounds(weights, 0.9, [NEAR, FAR, (7, 1, "1")], (6, 9))
+    assert lo == pytest.approx([-10.0, -5.0, 0.0]) and hi == pytest.approx([-1.0, 1.0, 3.0])  # every coin
+
+
+@pytest.mark.parametrize(
+    "env_id",
+    ["CoinRun-Env5-v0", "MOCoinRun-Env1-v0", "MOCoinRunStepVsReward-Env1-v0", "MOCoinRunMultiCoin-Env1-v0"],
+)
+def test_every_rest_of_a_random_episode_lies_within_the_tail_bounds(env_id):
+    """What the aliasing census starts every state's value from: the discounted return of the rest of
+    each episode that ends (from any decision of it) lies within the task's bounds for that state."""
+    env = gym.make(env_id)
+    base = env.unwrapped
+    weights = default_weights(base.reward_dim)
+    rng = np.random.default_rng(0)
+    checked = 0
+    for episode in range(40):
+        env.reset(seed=episode)
+        bounds, rewards = [], []
+        while True:
+            bounds.append(base.task.tail_bounds(weights, 0.9, base.engine.coins_left(), base.goal))
+            _, reward, terminated, truncated, _ = env.step(int(rng.integers(eng.N_ACTIONS)))
+            rewards.append(weights @ np.atleast_1d(np.asarray(reward, dtype=np.float64)))
+            if terminated or truncated:
+                break
+        if not terminated:
+            continue  # the rest of a truncated episode is not known
+        tail = np.zeros(len(weights))
+        for (lo, hi), r in zip(reversed(bounds), reversed(rewards), strict=True):
+            tail = r + 0.9 * tail
+            assert np.all(lo - 1e-9 <= tail) and np.all(tail <= hi + 1e-9)
+            checked += 1
+    assert checked > 20

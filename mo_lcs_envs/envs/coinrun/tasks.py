@@ -39,6 +39,19 @@ def _box(low: Sequence[float], high: Sequence[float]) -> spaces.Box:
     return spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
 
 
+def _best_block(coin_cells: Mapping[Position, str], values: Mapping[str, float]) -> float:
+    """The most one decision can collect where every coin ends the episode: the coins of one engine
+    step, the 2x2 cells its two half-steps each touch (coinrun2018) or the cells under procgen's
+    1 x 1.16 box, all within one 3x3 block. The best block's value."""
+    best = 0.0
+    for r, c in coin_cells:
+        for top in range(r - 2, r + 1):
+            for left in range(c - 2, c + 1):
+                block = [coin_cells.get((top + i, left + j)) for i in range(3) for j in range(3)]
+                best = max(best, sum(values[ch] for ch in block if ch))
+    return best
+
+
 @dataclass(frozen=True)
 class Task:
     """A reward rule. ``reward_dim`` objectives; ``front_problem(gamma)`` is ``None`` where the task has
@@ -70,6 +83,14 @@ class Task:
         """The largest ``value`` any episode can reach: a search stops once it has found it."""
         raise NotImplementedError
 
+    def tail_bounds(
+        self, weights: np.ndarray, gamma: float, coins_left: Sequence[Coin], goal: Position | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on the discounted return ``w . r`` of the rest of an episode that has not ended, with
+        ``coins_left`` in the level, for each row ``w`` of ``weights`` (``gamma < 1``): what the
+        aliasing census (``census.py``) starts every state's optimal value from."""
+        raise NotImplementedError
+
     def front_point(self, outcome: Sequence[Coin], decisions: int, gamma: float) -> list[float]:
         """``[value, time]`` of an episode of ``decisions`` decisions ending with ``outcome``."""
         value = self.value(outcome)
@@ -96,6 +117,12 @@ class CoinTask(Task):
     def front_problem(self, gamma: float) -> str | None:
         return "pareto_front is not defined for the single-objective ids: they have one objective"
 
+    def tail_bounds(
+        self, weights: np.ndarray, gamma: float, coins_left: Sequence[Coin], goal: Position | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # the one reward is the coin's, once
+        return np.zeros(len(weights)), weights[:, 0] * COIN_REWARD
+
 
 @dataclass(frozen=True)
 class ActionBias(Task):
@@ -116,6 +143,14 @@ class ActionBias(Task):
             "(every extra right-jump decision adds 150)"
         )
 
+    def tail_bounds(
+        self, weights: np.ndarray, gamma: float, coins_left: Sequence[Coin], goal: Position | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # at most the bonus on every decision forever, or the best last decision (bonus and coin)
+        forever = weights[:, 0] * RIGHT_JUMP_BONUS / (1.0 - gamma)
+        last = weights @ np.array([2 * RIGHT_JUMP_BONUS, COIN_REWARD])
+        return np.zeros(len(weights)), np.maximum(forever, last)
+
 
 @dataclass(frozen=True)
 class StepVsReward(Task):
@@ -133,16 +168,7 @@ class StepVsReward(Task):
         values = self._values()
         if goal is not None:  # the other coins end nothing: one decision may collect them all
             return _box([0.0, TIME_COST], [sum(values[ch] for ch in coin_cells.values()), TIME_COST])
-        # Every coin ends the episode, so a decision collects coins in one engine step only: the 2x2
-        # cells its two half-steps each touch (coinrun2018), or the cells under procgen's 1 x 1.16 box,
-        # all within one 3x3 block. Bound by the best block.
-        best = 0.0
-        for r, c in coin_cells:
-            for top in range(r - 2, r + 1):
-                for left in range(c - 2, c + 1):
-                    block = [coin_cells.get((top + i, left + j)) for i in range(3) for j in range(3)]
-                    best = max(best, sum(values[ch] for ch in block if ch))
-        return _box([0.0, TIME_COST], [best, TIME_COST])
+        return _box([0.0, TIME_COST], [_best_block(coin_cells, values), TIME_COST])
 
     def reward(self, action: int, collected: Sequence[Coin], on_coin: bool) -> np.ndarray:
         values = self._values()
@@ -150,6 +176,15 @@ class StepVsReward(Task):
 
     def front_problem(self, gamma: float) -> str | None:
         return None
+
+    def tail_bounds(
+        self, weights: np.ndarray, gamma: float, coins_left: Sequence[Coin], goal: Position | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # at worst the time cost forever; at best one more decision that collects the best coins
+        values = self._values()
+        cells = {(r, c): ch for r, c, ch in coins_left}
+        gain = sum(values[ch] for ch in cells.values()) if goal is not None else _best_block(cells, values)
+        return weights[:, 1] * TIME_COST / (1.0 - gamma), weights @ np.array([gain, TIME_COST])
 
     def value(self, outcome: Sequence[Coin]) -> float:
         values = self._values()
@@ -176,6 +211,12 @@ class MultiCoin(Task):
 
     def front_problem(self, gamma: float) -> str | None:
         return None if gamma == 1.0 else "the Multi-Coin front is computed for gamma = 1 only"
+
+    def tail_bounds(
+        self, weights: np.ndarray, gamma: float, coins_left: Sequence[Coin], goal: Position | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # at worst the time cost forever; at best every coin left, undiscounted, for one decision's cost
+        return weights[:, 1] * TIME_COST / (1.0 - gamma), weights @ np.array([len(coins_left), TIME_COST])
 
     def value(self, outcome: Sequence[Coin]) -> float:
         return float(len(outcome))
