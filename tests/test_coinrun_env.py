@@ -15,6 +15,7 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 import mo_lcs_envs
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.envs.coinrun.env import CoinRun
+from mo_lcs_envs.envs.coinrun.observations import OBS_MODES
 
 COINRUN_IDS = [i for i in mo_lcs_envs.ENV_IDS if "CoinRun" in i]
 
@@ -90,6 +91,69 @@ def test_rgb_chw_is_the_rgb_view_channel_first(env_id):
         assert chw.observation_space.contains(b) and b.flags.c_contiguous
         np.testing.assert_array_equal(b, a.transpose(2, 0, 1))
     assert not np.array_equal(b, first)  # the view follows the agent
+
+
+@pytest.mark.filterwarnings("ignore:.*The reward returned by `step..` must be a float")  # vector rewards
+@pytest.mark.parametrize("env_id", COINRUN_IDS)
+@pytest.mark.parametrize("obs_mode", OBS_MODES)
+def test_every_obs_mode_works_in_every_id(env_id, obs_mode):
+    """Gymnasium's check_env, the observations of random rollouts inside the (exact) space, the same
+    episodes after a seeded reset and after a pickle round trip mid-episode."""
+    env = gym.make(env_id, obs_mode=obs_mode)
+    check_env(env.unwrapped, skip_render_check=True)
+    space = env.observation_space
+    if obs_mode in ("neighbors", "neighbors_markov"):
+        # 8 cells, then (markov) the eighth of the cell, the rising bit and in Multi-Coin the coins count
+        extra = 0 if obs_mode == "neighbors" else 4 + 3 * ("MultiCoin" in env_id)
+        assert space == gym.spaces.MultiBinary(8 * env.unwrapped.bits_per_cell + extra)
+    rng = np.random.default_rng(0)
+    actions = rng.integers(0, eng.N_ACTIONS, 200).tolist()
+    first = rollout(env, actions)
+    assert all(space.contains(obs) and obs.shape == space.shape for obs in first)
+    assert len({o.tobytes() for o in first}) > 1
+    again = rollout(gym.make(env_id, obs_mode=obs_mode), actions)
+    assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))
+    env.reset(seed=0)
+    for action in actions[:5]:
+        if any(env.step(action)[2:4]):
+            env.reset()
+    clone = pickle.loads(pickle.dumps(env))
+    for action in actions[5:40]:
+        a, b = env.step(action), clone.step(action)
+        np.testing.assert_array_equal(a[0], b[0])
+        if a[2] or a[3]:
+            np.testing.assert_array_equal(env.reset()[0], clone.reset()[0])
+
+
+def rollout(env: gym.Env, actions: list[int]) -> list[np.ndarray]:
+    """The observations of ``actions`` from ``reset(seed=0)``, resetting after each episode."""
+    obs, _ = env.reset(seed=0)
+    seen = [obs]
+    for action in actions:
+        obs, _, terminated, truncated, _ = env.step(action)
+        seen.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            seen.append(obs)
+    return seen
+
+
+@pytest.mark.parametrize("env_id", COINRUN_IDS)
+def test_neighbors_markov_is_the_neighbors_view_and_the_hidden_bits(env_id):
+    plain, markov = gym.make(env_id), gym.make(env_id, obs_mode="neighbors_markov")
+    n = plain.observation_space.n
+    a, _ = plain.reset(seed=0)
+    b, _ = markov.reset(seed=0)
+    for action in np.random.default_rng(1).integers(0, eng.N_ACTIONS, 150).tolist():
+        np.testing.assert_array_equal(b[:n], a)
+        x = markov.unwrapped.engine.corner()[0]
+        assert int("".join(str(v) for v in b[n : n + 3]), 2) == math.floor(8 * (x - math.floor(x)))
+        assert b[n + 3] == (markov.unwrapped.engine.vy > 0)
+        a, _, terminated, truncated, _ = plain.step(action)
+        b, *_ = markov.step(action)
+        if terminated or truncated:
+            a, _ = plain.reset()
+            b, _ = markov.reset()
 
 
 def test_an_unknown_obs_mode_lists_the_accepted_ones():

@@ -4,10 +4,11 @@
 - ``search.py``: decisions (``n1`` engine steps of the action, then ``n2`` of *nothing*, thesis §5.3.3)
   on frozen ``Dynamics``, and the breadth-first search over decisions behind ``pareto_front``;
 - ``tasks.py``: each task's reward space, per-decision reward and how an outcome scores on the front;
-- ``env.py`` (this module): levels (``levels.py``), observations, ``info``, time limits and rendering.
+- ``observations.py``: what the agent sees under each ``obs_mode``;
+- ``env.py`` (this module): levels (``levels.py``), ``info``, time limits and rendering.
 
 A change to the physics belongs in the engine, to what one ``step`` means in ``search.py``, to a reward
-in ``tasks.py``, and to what the agent sees here.
+in ``tasks.py``, and to what the agent sees in ``observations.py``.
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from mo_lcs_envs.core.observations import NEIGHBOR_OFFSETS, code_bits, pack_codes
 from mo_lcs_envs.core.pareto import check_gamma
 from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.core.validation import (
@@ -39,6 +39,7 @@ from mo_lcs_envs.envs.coinrun.levels import (
     check_reachable,
     named_level,
 )
+from mo_lcs_envs.envs.coinrun.observations import SYMBOL_CODES, View, check_obs_mode
 from mo_lcs_envs.envs.coinrun.search import (
     DEFAULT_MAX_ENGINE_STEPS,
     DEFAULT_SUB_ACTIONS,
@@ -49,15 +50,7 @@ from mo_lcs_envs.envs.coinrun.tasks import CoinTask, Task, check_coin_values, ma
 
 Position = tuple[int, int]
 
-OBS_MODES = ("neighbors", "chars", "state", "rgb", "rgb_chw")
 MO_TASKS = ("action_bias", "step_vs_reward", "multi_coin")
-
-# The fixed "neighbors" code table of the whole CoinRun family, so train/test pairs share it.
-SYMBOL_CODES: Mapping[str, int] = {
-    ch: i
-    for i, ch in enumerate((".", "A", "S", "%", "$", "1", "T", "N", "2", "#", "&", "^", "|", "P", "a", "b"))
-}
-RGB_VIEW = 64
 
 
 class CoinRunBase(TimeLimited, gym.Env):
@@ -92,12 +85,10 @@ class CoinRunBase(TimeLimited, gym.Env):
             rows, level_start, level_markers = check_level(level), None, ()
         self._rows = rows
         self.n_rows, self.n_cols = len(rows), len(rows[0])
-        if obs_mode not in OBS_MODES:
-            raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {obs_mode!r}")
+        self._obs_mode = check_obs_mode(obs_mode)
         self.render_mode = check_render_mode(render_mode, self.metadata)
         if not isinstance(markers, (bool, np.bool_)):
             raise ValueError(f"markers must be True or False, got {markers!r}")
-        self._obs_mode = obs_mode
         self.markers: tuple[tuple[Position, str], ...] = tuple(level_markers) if markers else ()
         self.coin_cells: dict[Position, str] = {
             (r, c): ch for r, line in enumerate(rows) for c, ch in enumerate(line) if ch in eng.COIN_CHARS
@@ -120,10 +111,10 @@ class CoinRunBase(TimeLimited, gym.Env):
         view = [list(line) for line in rows]
         for (r, c), ch in self.markers:
             view[r][c] = ch
-        self._view = tuple("".join(line) for line in view)
-        self._marked = {cell for cell, _ in self.markers}
-        self._bits = code_bits(max(SYMBOL_CODES[ch] for line in (*self._view, eng.OUTSIDE) for ch in line))
-        self.observation_space = self._make_observation_space()
+        self._view = View(
+            ["".join(line) for line in view], {cell for cell, _ in self.markers}, self.coin_cells, goal
+        )
+        self.observation_space = self._view.space(obs_mode, (self.n_rows, self.n_cols))
         self.action_space = spaces.Discrete(eng.N_ACTIONS)
         self.action_names = eng.ACTION_NAMES
         self.task = task
@@ -161,7 +152,7 @@ class CoinRunBase(TimeLimited, gym.Env):
     @property
     def observed_layout(self) -> tuple[str, ...]:
         """The level as the "neighbors" view reads it: markers overlaid."""
-        return self._view
+        return self._view.rows
 
     @property
     def symbol_codes(self) -> Mapping[str, int]:
@@ -169,7 +160,7 @@ class CoinRunBase(TimeLimited, gym.Env):
 
     @property
     def bits_per_cell(self) -> int:
-        return self._bits
+        return self._view.bits
 
     @property
     def obs_mode(self) -> str:
@@ -247,55 +238,23 @@ class CoinRunBase(TimeLimited, gym.Env):
         self.engine.uniform = self._uniform
 
     # ------------------------------------------------------------------ observations
-    def _make_observation_space(self) -> spaces.Space:
-        if self._obs_mode == "neighbors":
-            return spaces.MultiBinary(len(NEIGHBOR_OFFSETS) * self._bits)
-        if self._obs_mode == "chars":
-            return spaces.MultiDiscrete([len(SYMBOL_CODES)] * len(NEIGHBOR_OFFSETS))
-        if self._obs_mode == "state":
-            limit = max(eng.MAX_JUMP, eng.MAX_SPEED)
-            return spaces.Box(
-                low=np.array([0.0, 0.0, -eng.MAX_SPEED, -eng.MAX_JUMP], dtype=np.float32),
-                high=np.array([self.n_cols, self.n_rows, eng.MAX_SPEED, limit], dtype=np.float32),
-                dtype=np.float32,
-            )
-        shape = (3, RGB_VIEW, RGB_VIEW) if self._obs_mode == "rgb_chw" else (RGB_VIEW, RGB_VIEW, 3)
-        return spaces.Box(0, 255, shape, dtype=np.uint8)
-
     def neighbors(self, cell: Position | None = None) -> str:
         """The 8 chars the "neighbors" view reads around ``cell`` (default: the agent's cell)."""
-        row, col = self.engine.cell() if cell is None else self._checked_cell(cell, "cell")
-        chars = []
-        for dr, dc in NEIGHBOR_OFFSETS:
-            r, c = row + dr, col + dc
-            if not (0 <= r < self.n_rows and 0 <= c < self.n_cols):
-                chars.append(eng.OUTSIDE)
-                continue
-            ch = self._view[r][c]
-            if (
-                (r, c) in self.coin_cells
-                and (r, c) not in self._marked
-                and not self.engine.coin_present(r, c)
-            ):
-                ch = eng.SKY  # a collected coin is gone
-            chars.append(ch)
-        return "".join(chars)
+        cell = self.engine.cell() if cell is None else self._checked_cell(cell, "cell")
+        return self._view.neighbors(self.engine, cell)
 
     def _observation(self) -> np.ndarray:
         mode = self._obs_mode
-        if mode == "state":
-            e = self.engine
-            return np.array([e.x, e.y, e.vx, e.vy], dtype=np.float32)
         if mode == "rgb":
             return self._get_renderer().agent_view(self.engine)
         if mode == "rgb_chw":
             return np.ascontiguousarray(self._get_renderer().agent_view(self.engine).transpose(2, 0, 1))
+        if mode not in self._view.cached_modes:
+            return self._view.observe(self.engine, mode)
         key = (*self.engine.cell(), self._coins_left)
         obs = self._obs_cache.get(key)
         if obs is None:
-            codes = [SYMBOL_CODES[ch] for ch in self.neighbors()]
-            obs = np.array(codes, dtype=np.int64) if mode == "chars" else pack_codes(codes, self._bits)
-            self._obs_cache[key] = obs
+            obs = self._obs_cache[key] = self._view.observe(self.engine, mode)
         return obs.copy()
 
     def _info(self) -> dict[str, Any]:
@@ -420,7 +379,11 @@ class CoinRun(CoinRunBase):
     on, each as a fixed CoinRun code (`.`=0 `A`=1 `S`=2 `%`=3 `$`=4 `1`=5 `T`=6 `N`=7 `2`=8 `#`=9 ...)
     in 3 bits, most significant first: `MultiBinary(24)`. The agent's cell is the thesis' (§5.3.1): the
     cell its box's bottom-left corner `(x, y)` lies in, `col = floor(x)`, `row = H - 1 - floor(y)`; the
-    markers were placed for that mapping. `"chars"`: the 8 codes, `MultiDiscrete([16]*8)`; `"state"`:
+    markers were placed for that mapping. `"neighbors_markov"` (an extension beyond the thesis): the same
+    24 bits, then 3 bits of the eighth of its cell along x that the box corner lies in and 1 bit set
+    while it rises (`vy > 0`), `MultiBinary(28)`: the fewest extra bits after which the aliasing census
+    (`docs/coinrun.md`) finds no two states on or next to the optimal routes that share an observation
+    but need different actions. `"chars"`: the 8 codes, `MultiDiscrete([16]*8)`; `"state"`:
     `Box` `[x, y, vx, vy]` float32; `"rgb"`: a 64x64 `uint8` view centred on the agent, height x width x
     channel `(64, 64, 3)` as the procgen benchmark gives it; `"rgb_chw"`: the same pixels channel-first,
     `Box(0, 255, (3, 64, 64), uint8)`, for CNN agents that take channels first (PyTorch convolutions,
@@ -463,8 +426,9 @@ class CoinRun(CoinRunBase):
     agent can move in) is always caught, one out of jumping reach only when the search of the level's
     states finishes within `REACHABILITY_BUDGET`);
     `start`; `sub_actions=(n1, n2)`; `max_engine_steps`; `physics`: `"coinrun2018"` (default) or
-    `"procgen"`; `jump_noise`: `None` or `"thesis"` (eqs 5.4-5.5); `obs_mode`: `"neighbors"`, `"chars"`,
-    `"state"`, `"rgb"` or `"rgb_chw"`; `markers`; `render_mode`: `rgb_array`, `human`.
+    `"procgen"`; `jump_noise`: `None` or `"thesis"` (eqs 5.4-5.5); `obs_mode`: `"neighbors"`,
+    `"neighbors_markov"`, `"chars"`, `"state"`, `"rgb"` or `"rgb_chw"`; `markers`; `render_mode`:
+    `rgb_array`, `human`.
     `env.unwrapped.get_keys_to_action()` is the key map of `gymnasium.utils.play.play`.
 
     ## Pareto Front
@@ -520,8 +484,9 @@ class MOCoinRun(CoinRunBase):
     thesis' floored cell, §5.3.1) in the fixed CoinRun code table, in the fewest bits covering the
     largest code of the level (3 bits, 24 in all, for Env1/Env5; 4 bits once `2` or `#` appear, so each
     train/test pair shares one encoding). Markers (`markers=True`) overlay the Env1/Env5-based levels.
-    `"chars"`, `"state"`, `"rgb"` and `"rgb_chw"` (`Box(0, 255, (3, 64, 64), uint8)`, channel-first for
-    CNN agents) as `CoinRun`.
+    `"neighbors_markov"` as `CoinRun` (those bits plus 4), and in Multi-Coin 3 more bits counting the
+    coins collected besides the goal. `"chars"`, `"state"`, `"rgb"` and `"rgb_chw"` (`Box(0, 255, (3,
+    64, 64), uint8)`, channel-first for CNN agents) as `CoinRun`.
 
     ## Action Space
     `Discrete(7)` (thesis Table 5.1): 0 nothing, 1 right, 2 left, 3 jump, 4 right-jump, 5 left-jump,
