@@ -5,7 +5,8 @@
   on frozen ``Dynamics``, and the breadth-first search over decisions behind ``pareto_front``;
 - ``tasks.py``: each task's reward space, per-decision reward and how an outcome scores on the front;
 - ``observations.py``: what the agent sees under each ``obs_mode``;
-- ``env.py`` (this module): levels (``levels.py``), ``info``, time limits and rendering.
+- ``env.py`` (this module): levels (``levels.py``), ``info``, time limits and rendering, and the
+  aliasing census of ``census.py``.
 
 A change to the physics belongs in the engine, to what one ``step`` means in ``search.py``, to a reward
 in ``tasks.py``, and to what the agent sees in ``observations.py``.
@@ -30,6 +31,7 @@ from mo_lcs_envs.core.validation import (
     check_render_mode,
     check_reset_options,
 )
+from mo_lcs_envs.envs.coinrun import census
 from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.envs.coinrun import search as srch
 from mo_lcs_envs.envs.coinrun.levels import (
@@ -321,6 +323,29 @@ class CoinRunBase(TimeLimited, gym.Env):
         horizon = self.max_episode_steps if horizon is None else int(horizon)
         return srch.pareto_front(self.dynamics, self.task, gamma, start, horizon, budget, self._uniform)
 
+    def aliasing(
+        self,
+        gamma: float = 0.9,
+        horizon: int | None = None,
+        *,
+        obs_mode: str | None = None,
+        lookahead: int = census.DEFAULT_LOOKAHEAD,
+        route_lookahead: int = census.DEFAULT_ROUTE_LOOKAHEAD,
+        max_states: int = census.CENSUS_BUDGET,
+    ) -> census.Aliasing:
+        """The aliasing census from the level's start (``census.py``, ``docs/coinrun.md``): the decision
+        states within ``horizon`` decisions, their distinct observations under ``obs_mode`` (default:
+        the env's; not the pixel modes), and the observations that states with different optimal
+        actions or values share, per weight of the evaluation protocol at discount ``gamma`` (< 1), with
+        those on and next to the optimal routes. ``horizon`` defaults to the longest optimal route
+        (``census.default_horizon``); states are searched ``lookahead`` decisions past it, and up to
+        ``route_lookahead`` below the unsettled states on or next to the routes, until ``max_states``
+        states are known. Raises ``SearchBudgetExceeded`` if the states within ``horizon + lookahead``
+        decisions alone pass ``max_states``. The episode is untouched."""
+        budget = check_positive_int(max_states, "max_states")
+        mode = self._obs_mode if obs_mode is None else check_obs_mode(obs_mode)
+        return census.aliasing(self, self._view, gamma, horizon, mode, lookahead, route_lookahead, budget)
+
     def has_pareto_front(self, gamma: float = 1.0) -> bool:
         """Whether ``pareto_front(gamma)`` is defined for this id: the Step vs Reward, Jump Block and Jump
         Left tasks at any ``gamma``, Multi-Coin at ``gamma = 1`` (its search may still exceed a budget)."""
@@ -382,8 +407,8 @@ class CoinRun(CoinRunBase):
     markers were placed for that mapping. `"neighbors_markov"` (an extension beyond the thesis): the same
     24 bits, then 3 bits of the eighth of its cell along x that the box corner lies in and 1 bit set
     while it rises (`vy > 0`), `MultiBinary(28)`: the fewest extra bits after which the aliasing census
-    (`docs/coinrun.md`) finds no two states on or next to the optimal routes that share an observation
-    but need different actions. `"chars"`: the 8 codes, `MultiDiscrete([16]*8)`; `"state"`:
+    (`env.unwrapped.aliasing()`, `docs/coinrun.md`) finds no two states on or next to the optimal routes
+    that share an observation but need different actions. `"chars"`: the 8 codes, `MultiDiscrete([16]*8)`; `"state"`:
     `Box` `[x, y, vx, vy]` float32; `"rgb"`: a 64x64 `uint8` view centred on the agent, height x width x
     channel `(64, 64, 3)` as the procgen benchmark gives it; `"rgb_chw"`: the same pixels channel-first,
     `Box(0, 255, (3, 64, 64), uint8)`, for CNN agents that take channels first (PyTorch convolutions,
@@ -433,7 +458,8 @@ class CoinRun(CoinRunBase):
 
     ## Pareto Front
     Single objective: no front. `env.unwrapped.shortest_decisions()` is the fewest decisions to the coin
-    (7 in Env1, 6 in Env5 with the default `sub_actions`), by breadth-first search over decisions.
+    (7 in Env1, 6 in Env5 with the default `sub_actions`), by breadth-first search over decisions;
+    `env.unwrapped.aliasing(gamma)` is the aliasing census of the observation along the optimal routes.
 
     ## Version History
     - v0: initial release
