@@ -2,10 +2,12 @@
 
 Both learners run the same Maze4 (LinearReward (0.5, 0.5), gamma 0.71) for the same number of explore
 problems with canonical settings and N = 2000 on one thread; each prints its environment steps per
-second (env stepping included). xcsf (the C library on PyPI) is run with the Python given by
-``--xcsf-python`` (a venv with ``pip install xcsf gymnasium numpy``), with this checkout on its path.
-``--against DIR`` runs another checkout of this project too (a ``git worktree`` of an older commit),
-in the same go, so that a change's effect on speed reads off one table.
+second of its own CPU time (env stepping included; CPU time, so that other processes on a shared machine
+do not count). xcsf (the C library on PyPI) is run with the Python given by ``--xcsf-python`` (a venv
+with ``pip install xcsf gymnasium numpy``), with this checkout on its path. ``--against DIR`` runs
+another checkout of this project too (a ``git worktree`` of an older commit) in the same go, so that a
+change's effect on speed reads off one table. Each learner runs ``--repeats`` times, interleaved with
+the others, and its fastest run is the one compared (a slower run only measures the machine's load).
 
     .venv/bin/python benchmarks/bench_xcs.py --problems 2000 --xcsf-python /tmp/xcsf-venv/bin/python
     git worktree add /tmp/before HEAD~3
@@ -15,13 +17,18 @@ in the same go, so that a change's effect on speed reads off one table.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+"""Every learner on one thread: numpy's BLAS pool would otherwise spin on the other cores after each small
+``dot`` (the env's LinearReward), and that spinning counts as the process's CPU time."""
 
 XCSF_RUN = r"""
 import json, sys, time
@@ -42,7 +49,7 @@ xcs = xcsf.XCS(
 )
 obs, _ = env.reset(seed=seed)
 steps = 0
-start = time.perf_counter()
+start = time.process_time()
 for _ in range(problems):
     obs, _ = env.reset()
     xcs.init_trial()
@@ -56,7 +63,7 @@ for _ in range(problems):
         if term or trunc:
             break
     xcs.end_trial()
-elapsed = time.perf_counter() - start
+elapsed = time.process_time() - start
 print(json.dumps({"steps": steps, "seconds": elapsed}))
 """
 
@@ -73,11 +80,11 @@ def run_ours(problems: int, seed: int, numba: bool, root: Path = ROOT) -> dict[s
         f"agent = XCS(env.observation_space, env.action_space, config=cfg, seed={seed})\n"
         "backend.wait_compiled()  # a cold cache compiles in a helper process: wait for it\n"
         "agent.learn(env, 5)  # load the numba cache outside the timing\n"
-        "start = time.perf_counter()\n"
+        "start = time.process_time()\n"
         f"h = agent.learn(env, {problems})\n"
-        "print(json.dumps({'steps': h.total_steps, 'seconds': time.perf_counter() - start}))\n"
+        "print(json.dumps({'steps': h.total_steps, 'seconds': time.process_time() - start}))\n"
     )
-    env = dict(os.environ)
+    env = {**os.environ, **ONE_THREAD}
     env.pop("MO_LCS_NO_NUMBA", None)
     if not numba:
         env["MO_LCS_NO_NUMBA"] = "1"
@@ -88,7 +95,7 @@ def run_ours(problems: int, seed: int, numba: bool, root: Path = ROOT) -> dict[s
 
 
 def run_xcsf(python: str, problems: int, seed: int) -> dict[str, float] | str:
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"}
+    env = {**os.environ, "PYTHONPATH": str(ROOT), **ONE_THREAD}
     out = subprocess.run(
         [python, "-c", XCSF_RUN, str(problems), str(seed)], env=env, cwd=ROOT, capture_output=True, text=True
     )
@@ -101,29 +108,39 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--problems", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3, help="runs of each learner; the fastest counts")
     parser.add_argument("--xcsf-python", default=None, help="a Python with xcsf installed")
     parser.add_argument("--against", type=Path, default=None, help="another checkout to time as well")
     args = parser.parse_args()
     trees = [("", ROOT)] + ([(f" [{args.against.name}]", args.against.resolve())] if args.against else [])
-    rates = {}
-    for label, root in trees:
-        for path, numba in (("numba", True), ("numpy", False)):
-            name = f"agents.XCS ({path}){label}"
-            r = run_ours(args.problems, args.seed, numba, root)
-            rates[name] = r["steps"] / r["seconds"]
-            print(f"{name:34s} {r['steps']:8d} steps in {r['seconds']:7.2f} s: {rates[name]:9.0f} steps/s")
+    runs: dict[str, Any] = {}
+    for name, numba, root in ((f"agents.XCS ({path}){label}", path == "numba", root)
+                              for label, root in trees for path in ("numba", "numpy")):  # fmt: skip
+        runs[name] = functools.partial(run_ours, args.problems, args.seed, numba, root)
     if args.xcsf_python:
-        r = run_xcsf(args.xcsf_python, args.problems, args.seed)
-        if isinstance(r, str):
-            print(f"xcsf: could not run ({r})")
-        else:
-            rate = r["steps"] / r["seconds"]
-            print(f"{'xcsf':34s} {r['steps']:8d} steps in {r['seconds']:7.2f} s: {rate:9.0f} steps/s")
-            for name, ours in rates.items():
-                print(f"ratio {name} / xcsf: {ours / rate:.2f}x")
+        runs["xcsf"] = functools.partial(run_xcsf, args.xcsf_python, args.problems, args.seed)
+    rates: dict[str, list[float]] = {name: [] for name in runs}
+    steps: dict[str, int] = {}
+    for _ in range(args.repeats):
+        for name, run in runs.items():
+            r = run()
+            if isinstance(r, str):
+                print(f"{name}: could not run ({r})")
+                continue
+            rates[name].append(r["steps"] / r["seconds"])
+            steps[name] = r["steps"]
+    best = {name: max(values) for name, values in rates.items() if values}
+    for name, rate in best.items():
+        spread = ", ".join(f"{v:.0f}" for v in rates[name])
+        print(f"{name:34s} {steps[name]:8d} steps: {rate:9.0f} steps/s (runs: {spread})")
+    if "xcsf" in best:
+        for name, ours in best.items():
+            if name != "xcsf":
+                print(f"ratio {name} / xcsf: {ours / best['xcsf']:.2f}x")
     for label, _ in trees:
-        ratio = rates[f"agents.XCS (numpy){label}"] / rates[f"agents.XCS (numba){label}"]
-        print(f"ratio numpy / numba path{label}: {ratio:.2f}x")
+        numpy_rate, numba_rate = best.get(f"agents.XCS (numpy){label}"), best.get(f"agents.XCS (numba){label}")
+        if numpy_rate and numba_rate:
+            print(f"ratio numpy / numba path{label}: {numpy_rate / numba_rate:.2f}x")
 
 
 if __name__ == "__main__":

@@ -274,6 +274,6 @@ def test_an_edited_primitive_is_compiled_again_not_served_from_the_cache(tmp_pat
     assert run() == "[0, 2] 1"  # loaded from the cache
     kernels = source / "agents" / "lcs" / "kernels.py"
     text = kernels.read_text()
-    assert text.count("            out[k] = i\n") == 1
-    kernels.write_text(text.replace("            out[k] = i\n", "            out[k] = i + 100\n"))
+    assert text.count("out[k] = i\n") == 2  # one loop per representation
+    kernels.write_text(text.replace("out[k] = i\n", "out[k] = i + 100\n"))
     assert run() == "[100, 102] 0"  # the edit, compiled again

@@ -67,6 +67,10 @@ _state = {
     "ready": False,  # every helper started by this process has filled the cache
 }
 _helpers: dict[str, Any] = {}  # key -> "ready" | "failed" | subprocess.Popen
+JIT_OPTIONS = {"error_model": "numpy"}
+"""How numba compiles every kernel. numpy's error model: a float division is the IEEE one, with no test
+for a zero divisor around it (numba's default raises ZeroDivisionError, like Python, and pays a branch
+per division). No kernel divides by zero: the results are the same, and the loops faster."""
 _loops: dict[Callable[..., Any], Callable[..., Any]] = {}  # numpy form -> its compiled loop
 _dispatchers: dict[Callable[..., Any], Any] = {}
 
@@ -100,7 +104,7 @@ def kernel(function: Callable[..., Any]) -> Callable[..., Any]:
     if _numba is not None:
         from numba.extending import register_jitable
 
-        register_jitable(function)
+        register_jitable(**JIT_OPTIONS)(function)
     return function
 
 
@@ -112,7 +116,7 @@ def loop_of(numpy_form: Callable[..., Any]) -> Callable[[Callable[..., Any]], Ca
         if _numba is not None:
             from numba.extending import overload
 
-            overload(numpy_form, strict=False)(lambda *args: loop)
+            overload(numpy_form, jit_options=JIT_OPTIONS, strict=False)(lambda *args: loop)
         return loop
 
     return register
@@ -124,7 +128,8 @@ def compiled(function: Callable[..., Any]) -> Any:
     if dispatcher is None:
         if _numba is None:
             raise RuntimeError("numba is not installed, so no kernel can be compiled")
-        dispatcher = _dispatchers[function] = _numba.njit(cache=True, nogil=True)(_loops.get(function, function))
+        dispatcher = _numba.njit(cache=True, nogil=True, **JIT_OPTIONS)(_loops.get(function, function))
+        _dispatchers[function] = dispatcher
     return dispatcher
 
 

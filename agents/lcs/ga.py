@@ -15,7 +15,7 @@ import numpy as np
 from agents.lcs import backend
 from agents.lcs.classifiers import Newcomer, delete, does_subsume, insert
 from agents.lcs.genes import crossover, genes_of, mutate, planes_of, repair
-from agents.lcs.kernels import below, summed_fitness, uniform
+from agents.lcs.kernels import below, uniform
 from agents.lcs.records import CHILD_CROSSOVER, CHILD_ERROR
 
 
@@ -49,7 +49,10 @@ def error_scale(obj, prm):
 @backend.kernel
 def mean_fitness(fit, slot):
     """A classifier's fitness, or the mean of its fitness vector (MOXCS)."""
-    return summed_fitness(fit, slot) / fit.shape[1]
+    f = fit[slot, 0]
+    for o in range(1, fit.shape[1]):
+        f = f + fit[slot, o]
+    return f / fit.shape[1]
 
 
 @backend.kernel

@@ -49,22 +49,27 @@ def match_slots(cond_a, cond_b, num, x, ternary):
 
 @backend.loop_of(match_slots)
 def _match_slots_loop(cond_a, cond_b, num, x, ternary):  # pragma: no cover - compiled
+    # One loop per representation, so that the test of every slot carries no branch on it; each stops
+    # at the first word or attribute that fails, as most classifiers do.
     n, width = cond_a.shape
     out = np.empty(n, dtype=np.int64)
     k = 0
+    if ternary:
+        for i in range(n):
+            j = 0
+            while j < width and ((cond_b[i, j] ^ x[j]) & cond_a[i, j]) == 0:
+                j += 1
+            if num[i] != 0 and j == width:
+                out[k] = i
+                k += 1
+        return out[:k]
     for i in range(n):
         if num[i] == 0:
             continue
-        ok = True
         for j in range(width):
-            if ternary:
-                miss = ((cond_b[i, j] ^ x[j]) & cond_a[i, j]) != 0
-            else:
-                miss = x[j] < cond_a[i, j] or x[j] > cond_b[i, j]
-            if miss:
-                ok = False
+            if x[j] < cond_a[i, j] or x[j] > cond_b[i, j]:
                 break
-        if ok:
+        else:
             out[k] = i
             k += 1
     return out[:k]
@@ -208,15 +213,6 @@ def _update_set_loop(pop, idx, targets, scale, prm):  # pragma: no cover - compi
 
 
 # ------------------------------------------------------------------------------------------ deletion
-@backend.kernel
-def summed_fitness(fit, slot):
-    """The sum of a classifier's fitness over the objectives, added in objective order."""
-    f = fit[slot, 0]
-    for o in range(1, fit.shape[1]):
-        f = f + fit[slot, o]
-    return f
-
-
 def deletion_slot(num, asz, exp, fit, theta_del, delta, u):
     """The slot Butz & Wilson's DELETE FROM POPULATION picks by roulette on the deletion vote.
 
@@ -246,21 +242,27 @@ def _deletion_slot_loop(num, asz, exp, fit, theta_del, delta, u):  # pragma: no 
     # two passes and a binary search of the wheel (the numpy form's cumsum/searchsorted, summed in the
     # same order), and the two tests of a "low fitness" vote joined into one rarely taken branch (the
     # experience test alone is a coin flip the CPU mispredicts).
-    n = fit.shape[0]
+    n, k_obj = fit.shape
     fit_sum = 0.0
     num_sum = 0
+    # The wheel: first each classifier's fitness (summed over the objectives), then, in the second pass,
+    # the running vote sum in its place; free slots repeat the sum, so the search never lands on one.
+    wheel = np.empty(n)
     for i in range(n):
         if num[i] > 0:
-            fit_sum += summed_fitness(fit, i)
+            f = fit[i, 0]
+            for o in range(1, k_obj):
+                f = f + fit[i, o]
+            wheel[i] = f
+            fit_sum += f
             num_sum += num[i]
     av_fit = fit_sum / num_sum
     bar = delta * av_fit
-    wheel = np.empty(n)  # the running vote sum; free slots repeat it, so the search never lands on one
     last = -1
     vote_sum = 0.0
     for i in range(n):
         if num[i] > 0:
-            f = summed_fitness(fit, i)
+            f = wheel[i]
             vote = asz[i] * num[i]
             if (exp[i] > theta_del) & (f < bar * num[i]):  # one branch, rarely taken
                 vote = vote * av_fit * num[i] / max(f, TINY)
