@@ -100,3 +100,75 @@ class Closing(EpisodeLearner):
     def close(self):
         with open(self.record, "a") as handle:
             handle.write("closed\n")
+
+
+def tell_the_test(message: str) -> None:
+    """Send ``message`` to the datagram socket the test listens on (``MO_LCS_TEST_SOCKET``)."""
+    import socket
+
+    with socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM) as sender:
+        sender.sendto(message.encode(), os.environ["MO_LCS_TEST_SOCKET"])
+
+
+class HeldInLearn(EpisodeLearner):
+    """At its first ``learn``, tells the test it is learning (``learning <pid>``), then waits until the
+    test opens the FIFO ``MO_LCS_TEST_RELEASE`` for writing before it learns on: a worker released after
+    its run was stopped would finish its seed and write the result."""
+
+    def learn(self, env, n_problems):
+        import select
+
+        if self.calls:
+            return super().learn(env, n_problems)
+        self.calls.append(n_problems)
+
+        # open to read first, so that the test finds it waiting once told; select returns when the test
+        # has opened the FIFO to write and closed it again (a new reader sees no end before a writer)
+        release = os.open(os.environ["MO_LCS_TEST_RELEASE"], os.O_RDONLY | os.O_NONBLOCK)
+        try:
+            tell_the_test(f"learning {os.getpid()}")
+            select.select([release], [], [])
+        finally:
+            os.close(release)
+        super().learn(env, n_problems)
+
+
+class VideoHeld(EpisodeLearner):
+    """Holds the rollout video's writer at a known point: its process's MP4 writer (imageio's
+    ``mimwrite``, which ``save_mp4`` calls with the temporary beside ``rollout.mp4``) writes a first
+    chunk into the temporary, tells the test ``writing <pid> <temporary>``, and waits for a signal.
+    Installed when the agent is built, so in the worker that draws the video."""
+
+    def __init__(self, action_space, seed=0):
+        super().__init__(action_space, seed)
+        import imageio.v2
+
+        imageio.v2.mimwrite = _held_mimwrite
+
+
+def _held_mimwrite(path, frames, **kwargs):
+    import signal
+
+    Path(path).write_bytes(b"\x00\x00\x00\x18ftypmp42")  # what an encoder has written by then
+    tell_the_test(f"writing {os.getpid()} {path}")
+    while True:
+        signal.pause()  # until the signal the test sends (a worker stops on SIGTERM)
+
+
+class RaisesInside(EpisodeLearner):
+    """Raises a ``ValueError`` of its own inside ``act`` or ``learn`` (``where``): the agent's error, not a
+    mistake of the command line."""
+
+    def __init__(self, action_space, where="act", seed=0):
+        super().__init__(action_space, seed)
+        self.where = where
+
+    def learn(self, env, n_problems):
+        if self.where == "learn":
+            raise ValueError("a bug inside the agent's learn")
+        super().learn(env, n_problems)
+
+    def act(self, obs, weights):
+        if self.where == "act":
+            raise ValueError("a bug inside the agent's act")
+        return 0

@@ -694,33 +694,47 @@ def test_a_run_removes_the_temporaries_a_killed_write_left_and_only_those(finish
 
 @pytest.mark.skipif(os.name != "posix", reason="process groups")
 def test_ctrl_c_while_a_worker_writes_the_video_leaves_no_temporary_and_no_noise(tmp_path):
+    """The video's writer is held mid-write (``harness_agents.VideoHeld``: its temporary has bytes in it)
+    until the test has sent Ctrl-C, so the signal always finds it writing."""
     import signal
-    import time
+    import socket
+    import tempfile
 
     from mo_lcs_envs.rendering import mp4_available
 
     if not mp4_available():
         pytest.skip("imageio-ffmpeg is not installed")
     out = tmp_path / "run"
-    args = [sys.executable, "-m", "mo_lcs_envs.benchmark.cli", *_bench(out, "--problems", "2")]
-    process = subprocess.Popen(
-        [*args, "--workers", "2"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    deadline = time.monotonic() + 120
-    while not list(out.glob(".rollout.mp4.*")) and process.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.005)
-    assert process.poll() is None, "the run ended before its video was being written"
-    os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends: the whole process group
-    _, err = process.communicate(timeout=60)
+    folder = Path(tempfile.mkdtemp(prefix="mo-lcs-"))  # a socket's path must stay under 108 bytes
+    with socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM) as listener:
+        listener.bind(str(folder / "socket"))
+        listener.settimeout(120)  # a bound on a broken run, not a wait for the run
+        args = ["bench", "--agent", "harness_agents:VideoHeld", "--env", "MOMaze4-v0", "--problems", "2"]
+        args += ["--seeds", "2", "--workers", "2", "--no-progress", "--out", str(out)]
+        environ = {**os.environ, "PYTHONPATH": str(TESTS), "MO_LCS_TEST_SOCKET": str(folder / "socket")}
+        process = subprocess.Popen(
+            [sys.executable, "-m", "mo_lcs_envs.benchmark.cli", *args],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+            env=environ,
+        )
+        try:
+            _, _, temporary = listener.recv(4096).decode().split(" ", 2)
+            assert Path(temporary).stat().st_size > 0  # the writer is mid-write
+            os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C in a terminal sends: the whole group
+            _, err = process.communicate(timeout=60)
+        finally:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGKILL)
+            shutil.rmtree(folder)
     assert process.returncode == 130, err
     assert err.strip().splitlines() == [
         "mo-lcs: interrupted; finished seeds are kept and a rerun continues from them"
     ]
-    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+    assert not Path(temporary).exists() and not (out / "rollout.mp4").exists()
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".mo-lcs.lock"]
 
 
 def test_the_results_table_pads_its_columns_prints_noise_as_0_and_op_in_percent():
@@ -1084,7 +1098,10 @@ def test_a_run_without_a_budget_takes_the_agents_own():
     pql = Experiment(env_id="MODeepSeaTreasure-v0", agent="morl-baselines:pql")
     assert (pql.budget_unit, pql.steps, pql.problems) == ("steps", 50_000, None)
     for algorithm in adapters.ALGORITHMS:
-        assert Experiment(env_id="MOMaze4-v0", agent=f"morl-baselines:{algorithm.name}").steps == algorithm.default_steps
+        assert (
+            Experiment(env_id="MOMaze4-v0", agent=f"morl-baselines:{algorithm.name}").steps
+            == algorithm.default_steps
+        )
     for agent in ("moxcs", "random", "tests.third_party_agent:Agent"):
         run = Experiment(env_id="MOMaze4-v0", agent=agent)
         assert (run.steps, run.problems) == (None, 1000)

@@ -2,7 +2,9 @@
 reproduce the thesis.
 
 Every user error (an unknown agent or env, ``--problems -1``, bad weights, an out dir that is a file)
-is one line on stderr and exit code 2, never a traceback.
+is one line on stderr and exit code 2, never a traceback. A run that cannot go on exits 1: an error
+raised inside the agent is printed with its traceback, as the agent's; a full disk is one line, and the
+seeds already finished are kept. Ctrl-C exits 130, SIGTERM 143.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import os
 import signal
 import sys
 import threading
+import traceback
 from collections.abc import Sequence
 
 from mo_lcs_envs.benchmark.commands import (
@@ -27,6 +30,7 @@ from mo_lcs_envs.benchmark.commands import (
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 USAGE_ERROR = 2
+RUN_ERROR = 1  # the run could not go on: the agent raised, or the disk is full
 DESCRIPTION = (
     "The mo-lcs command: list the envs, benchmark an agent, score a trained one, render a rollout, "
     "reproduce the thesis."
@@ -176,9 +180,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _main(args) -> int:
-    from mo_lcs_envs.benchmark.agents_registry import UnknownAgent
-    from mo_lcs_envs.benchmark.store import ExperimentMismatch
-
     try:
         if args.command == "list":
             cmd_list()
@@ -192,9 +193,6 @@ def _main(args) -> int:
             cmd_experiments()
         else:
             cmd_reproduce(args)
-    except (UsageError, UnknownAgent, ExperimentMismatch, ValueError) as error:
-        print(f"mo-lcs {args.command}: error: {error}", file=sys.stderr)
-        return USAGE_ERROR
     except KeyboardInterrupt as interrupt:
         print(
             "\nmo-lcs: interrupted; finished seeds are kept and a rerun continues from them", file=sys.stderr
@@ -205,7 +203,35 @@ def _main(args) -> int:
         # at /dev/null so that the interpreter's final flush does not raise again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141  # 128 + SIGPIPE, what the shell reports for a tool killed by a closed pipe
+    except Exception as error:
+        return _report(args.command, error)
     return 0
+
+
+def _report(command: str, error: Exception) -> int:
+    """The exit code of ``error``, said on stderr: an error raised inside the agent with its traceback
+    (whatever its type: a ``ValueError`` there is no mistake of the command line); a full disk and the
+    user's mistakes in one line. Anything else is a bug of the harness: raised, with its traceback."""
+    from mo_lcs_envs.benchmark.agents_registry import UnknownAgent
+    from mo_lcs_envs.benchmark.store import ExperimentMismatch, StorageError
+    from mo_lcs_envs.evaluation.protocol import raised_in_agent
+
+    method = raised_in_agent(error)
+    if method is not None:
+        traceback.print_exception(type(error), error, error.__traceback__)
+        print(
+            f"mo-lcs {command}: error: the agent raised {type(error).__name__} in {method}: {error} "
+            "(traceback above)",
+            file=sys.stderr,
+        )
+        return RUN_ERROR
+    if isinstance(error, StorageError):
+        print(f"mo-lcs {command}: error: {error}", file=sys.stderr)
+        return RUN_ERROR
+    if isinstance(error, UsageError | UnknownAgent | ExperimentMismatch | ValueError):
+        print(f"mo-lcs {command}: error: {error}", file=sys.stderr)
+        return USAGE_ERROR
+    raise error
 
 
 if __name__ == "__main__":

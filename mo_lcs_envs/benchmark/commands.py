@@ -85,10 +85,11 @@ def _make_env(env_id: str, env_kwargs: str, **kwargs):
     import gymnasium as gym
 
     import mo_lcs_envs  # noqa: F401  (registers the ids)
+    from mo_lcs_envs.benchmark.experiment import check_env_kwargs
 
     if env_id not in gym.registry:
         raise UsageError(f"unknown env id {env_id!r}; `mo-lcs list` shows the registered ids")
-    values = _json_arg(env_kwargs, "--env-kwargs")
+    values = check_env_kwargs(_json_arg(env_kwargs, "--env-kwargs"))
     try:
         return gym.make(env_id, **values, **kwargs)
     except TypeError as error:  # an unknown keyword: the env's own words

@@ -115,7 +115,7 @@ class Experiment:
         if unknown:
             raise ValueError(f"wrappers must name classes of mo_lcs_envs.wrappers, got {unknown}")
         object.__setattr__(self, "wrappers", tuple(self.wrappers))
-        object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
+        object.__setattr__(self, "env_kwargs", check_env_kwargs(self.env_kwargs))
         object.__setattr__(self, "agent_config", dict(self.agent_config))
         object.__setattr__(self, "thesis", dict(self.thesis))
 
@@ -188,6 +188,21 @@ class Experiment:
 
     def with_seeds(self, seeds: Sequence[int]) -> Experiment:
         return Experiment.from_dict({**self.to_dict(), "seeds": list(seeds)})
+
+
+def check_env_kwargs(env_kwargs: Any) -> dict[str, Any]:
+    """``env_kwargs`` as a dict, checked where ``gym.make`` checks too little: ``max_episode_steps``, if
+    given, is a positive integer (or ``None``, the registered limit); a negative one would lift the
+    limit and let an episode that never ends run for ever."""
+    if not isinstance(env_kwargs, Mapping):
+        raise ValueError(f"env_kwargs must be a mapping of gym.make keywords, got {env_kwargs!r}")
+    limit = env_kwargs.get("max_episode_steps")
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit < 1):
+        raise ValueError(
+            f"max_episode_steps in the env kwargs must be a positive integer (or null for the registered "
+            f"limit), got {limit!r}"
+        )
+    return dict(env_kwargs)
 
 
 def _check_int(name: str, value: object, *, minimum: int) -> None:

@@ -13,9 +13,9 @@ import numpy as np
 
 from mo_lcs_envs.benchmark import agents_registry
 from mo_lcs_envs.benchmark.experiment import Experiment
-from mo_lcs_envs.benchmark.store import RESULTS_VERSION
+from mo_lcs_envs.benchmark.store import RESULTS_VERSION, UNSTORED
 from mo_lcs_envs.benchmark.threads import DEFAULT_THREADS, pin_torch
-from mo_lcs_envs.evaluation.protocol import check_weights, evaluate
+from mo_lcs_envs.evaluation.protocol import blame_agent, check_weights, evaluate
 
 
 class StepCounter(gym.Wrapper):
@@ -117,22 +117,31 @@ def learn_until(agent: Any, env: StepCounter, experiment: Experiment, checkpoint
     A step budget goes to ``learn(env, n_steps=n)`` when the agent takes one (the steps still missing,
     so an earlier overshoot is made up); an agent that counts problems only learns one problem at a
     time until ``env`` has counted the steps, passing the checkpoint by less than one episode (the
-    curve records the steps it took)."""
+    curve records the steps it took). An error raised inside ``learn`` is marked as the agent's
+    (:func:`mo_lcs_envs.evaluation.protocol.raised_in_agent`)."""
     if experiment.steps is None:
-        agent.learn(env, checkpoint - done)
+        _learn(agent, env, checkpoint - done)
         return
     if agents_registry.learns_steps(agent):
         if checkpoint > env.steps:
-            agent.learn(env, n_steps=checkpoint - env.steps)
+            _learn(agent, env, n_steps=checkpoint - env.steps)
         return
     while env.steps < checkpoint:
         before = env.steps
-        agent.learn(env, 1)
+        _learn(agent, env, 1)
         if env.steps == before:
             raise ValueError(
                 f"agent {experiment.agent!r}: learn(env, 1) took no env step, so a step budget cannot be "
                 "met (give it a problem budget, or a learn(env, n_problems, *, n_steps) that takes one)"
             )
+
+
+def _learn(agent: Any, env: gym.Env, *args: Any, **kwargs: Any) -> None:
+    try:
+        agent.learn(env, *args, **kwargs)
+    except Exception as error:
+        blame_agent(error, "learn(env, ...)")
+        raise
 
 
 def run_seed(
@@ -141,10 +150,14 @@ def run_seed(
     media_dir: str | None = None,
     report: Callable[[str, int], None] | None = None,
     threads: int | None = DEFAULT_THREADS,
+    keep: Callable[[dict[str, Any]], None] | None = None,
 ) -> dict[str, Any]:
-    """Learn and evaluate one seed; returns the seed's results (the caller writes them).
+    """Learn and evaluate one seed; returns the seed's results.
 
     ``report(kind, n)`` is told of progress: ``("learn", problems or steps)`` and ``("eval", 1)``.
+    ``keep(result)`` is called with the result as soon as its numbers are complete, before the media
+    are drawn (:func:`mo_lcs_envs.benchmark.store.write_result` stores it: nothing after can cost it);
+    if it cannot (an ``OSError``), the result is returned at once, its ``UNSTORED`` field saying why.
     ``media_dir``: also record the policy map and write the rollout video there (done for one seed).
     ``threads``: torch's thread count while the seed runs (:mod:`mo_lcs_envs.benchmark.threads`;
     ``None`` leaves it). An agent's ``close()``, if it has one, is called at the end.
@@ -157,7 +170,17 @@ def run_seed(
     agent = agents_registry.make_agent(experiment.agent, env, seed, config)
     restore_threads = pin_torch(threads)  # after the agent is built: it imports torch, if it uses it
     try:
-        return _learn_and_score(experiment, seed, agent, env, eval_env, weights, media_dir, report)
+        result = _learn_and_score(experiment, seed, agent, env, eval_env, weights, report)
+        if keep is not None:
+            try:
+                keep(result)
+            except OSError as error:  # a full disk: the caller keeps it when there is room; no media then
+                return {**result, UNSTORED: error.strerror or str(error)}
+        if media_dir is not None:
+            from mo_lcs_envs.benchmark import media
+
+            result.update(media.draw(agent, experiment, eval_env, weights, Path(media_dir)))
+        return result
     finally:
         restore_threads()
         if callable(getattr(agent, "close", None)):
@@ -171,7 +194,6 @@ def _learn_and_score(
     env: StepCounter,
     eval_env: gym.Env,
     weights: np.ndarray,
-    media_dir: str | None,
     report: Callable[[str, int], None] | None,
 ) -> dict[str, Any]:
     env.reset(seed=seed)
@@ -196,7 +218,7 @@ def _learn_and_score(
             report("eval", 1)
         row = {experiment.checkpoint_key: checkpoint, "env_steps": env.steps, "episodes": env.episodes}
         curve.append({**row, **metrics})
-    result: dict[str, Any] = {
+    return {
         "version": RESULTS_VERSION,
         "fingerprint": experiment.fingerprint(),
         "seed": seed,
@@ -206,10 +228,3 @@ def _learn_and_score(
         "learn_seconds": learn_seconds,
         "eval_seconds": eval_seconds,
     }
-    if media_dir is not None:
-        from mo_lcs_envs.benchmark import media
-
-        # the map reads the env's own observations, so it needs an env without observation wrappers
-        result["policy_map"] = None if experiment.wrappers else media.policy_map(agent, eval_env, weights)
-        result["rollout_video"] = media.rollout_video(agent, experiment, weights, Path(media_dir))
-    return result

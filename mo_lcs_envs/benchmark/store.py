@@ -6,32 +6,53 @@ Layout of an output folder::
     DIR/seeds/seed_<k>.json one file per finished seed, written atomically (temp file, then rename)
     DIR/summary.json        mean and spread over seeds of every metric at every checkpoint
     DIR/*.png, rollout.gif  the plots and the rollout video (see ``mo_lcs_envs.benchmark.plots``)
+    DIR/.mo-lcs.lock        held by the run writing into DIR: a second run into it is refused
 
 A killed run leaves only whole files behind; rerunning it skips the seeds whose file is there. A seed file
-that is not a whole result of this experiment (cut short, edited, from an older results version) is said
-to be unreadable and recomputed; one of another experiment, or of a newer version, is an error.
+that is not a whole result of this experiment (cut short, edited, from an older results version, a
+metric of the wrong type or shape, NaN or infinite) is said to be unreadable, named and recomputed; one
+of another experiment, or of a newer version, is an error. Each seed's result is written the moment its
+numbers are complete, before its media, so a full disk costs no seed that could be written.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+import math
+import os
+import socket
+import stat
+import sys
+import time
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mo_lcs_envs._files import check_writable, remove_leftovers, write_atomically
+from mo_lcs_envs._files import FILE_MODE, check_writable, remove_leftovers, write_atomically
 from mo_lcs_envs.benchmark.experiment import Experiment
 from mo_lcs_envs.benchmark.report import PLOTTED, SUMMARISED
+from mo_lcs_envs.evaluation.protocol import check_weights
 
 RESULTS_VERSION = 1
+# In a result handed back by a seed whose worker could not store it: why (it is never written).
+UNSTORED = "unstored"
 # What a seed result says of the media drawn from its agent (the policy map, the rollout video files).
 MEDIA_FIELDS = ("policy_map", "rollout_video")
 
 
+LOCK_NAME = ".mo-lcs.lock"
+
+
 class ExperimentMismatch(ValueError):
     """The output folder holds the results of a different experiment."""
+
+
+class StorageError(Exception):
+    """The run could not write into its folder (a full disk, a quota): it stopped, keeping every seed
+    result written so far, and a rerun continues from them."""
 
 
 def write_json_atomic(path: Path, data: Any) -> None:
@@ -69,9 +90,12 @@ def read_json(path: Path) -> Any:
         raise Unreadable(f"not whole JSON: {error}") from None
 
 
-def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
-    """Create ``out`` for ``experiment``, or check that it already belongs to it; check that it can be
-    written; remove the temporaries of writes a kill cut short."""
+@contextmanager
+def run_lock(out: str | Path) -> Iterator[Path]:
+    """Create the folder ``out`` and hold its lock (``.mo-lcs.lock``) while the block runs: a second run
+    into the same folder is refused, naming the process that holds it. The lock is an ``flock``, which
+    the system releases when its holder ends, however it ends, so the file a killed run left is taken
+    over. (Without ``fcntl``, on Windows, the folder is not locked.)"""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
@@ -79,6 +103,60 @@ def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise ValueError(f"--out {out}: cannot create the folder ({error.strerror or error})") from None
+    try:
+        import fcntl
+    except ImportError:
+        yield out
+        return
+    path = out / LOCK_NAME
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, FILE_MODE)
+    except OSError as error:
+        raise ValueError(f"--out {out}: cannot open its lock {path} ({error.strerror or error})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ValueError(f"--out {out}: its lock {path} is not a regular file")
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(
+                f"--out {out} is in use by another run ({_holder(fd)}); wait for it to end or choose "
+                "another --out"
+            ) from None
+        _claim(fd)
+        yield out
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _claim(fd: int) -> None:
+    """Say in the lock file which process holds it (for the error of a run refused)."""
+    holder = {
+        "pid": os.getpid(),
+        "host": socket.gethostname(),
+        "started": time.strftime("%Y-%m-%d %H:%M:%S"),
+        "command": " ".join(["mo-lcs", *sys.argv[1:]]) if sys.argv else "",
+    }
+    try:
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, json.dumps(holder).encode(), 0)
+    except OSError:  # a full disk: the lock holds all the same, and the write check says why next
+        pass
+
+
+def _holder(fd: int) -> str:
+    try:
+        holder = json.loads(os.pread(fd, 4096, 0).decode())
+        return f"pid {holder['pid']} on {holder['host']}, started {holder['started']}: {holder['command']}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "a process that has not said which yet"
+
+
+def prepare_out_dir(experiment: Experiment, out: str | Path) -> Path:
+    """Claim the folder ``out`` (made and locked by :func:`run_lock`) for ``experiment``, or check that it
+    already belongs to it; check that it can be written; remove the temporaries of writes a kill cut
+    short."""
+    out = Path(out)
     stored_path = out / "experiment.json"
     try:
         previous = _stored_experiment(stored_path)
@@ -135,6 +213,12 @@ def seed_path(out: Path, seed: int) -> Path:
     return out / "seeds" / f"seed_{seed}.json"
 
 
+def write_result(out: Path, result: Mapping[str, Any]) -> None:
+    """Store a seed's ``result`` in ``out`` (atomically): what a seed does the moment its numbers are
+    complete, before its media are drawn, so that nothing after can cost them."""
+    write_json_atomic(seed_path(Path(out), result["seed"]), result)
+
+
 def finished_seed(
     out: Path, experiment: Experiment, seed: int, log: Callable[[str], None] = print
 ) -> dict[str, Any] | None:
@@ -187,12 +271,69 @@ def _check_result(data: Any, experiment: Experiment, seed: int, path: Path) -> N
     for row, point in zip(curve, checkpoints, strict=True):
         if not isinstance(row, dict) or row.get(key_name) != point:
             raise Unreadable(f"its curve has no row for {key_name} {point} where one is due")
-        for key in (*SUMMARISED, *PLOTTED):
-            if key in row and not _is_numbers(row[key]):
-                raise Unreadable(f"{key} at {key_name} {point} is {_short(row[key])}, not a number")
+        _check_row(row, f"at {key_name} {point}", experiment)
     for key in ("learn_seconds", "eval_seconds"):
-        if key in data and not _is_number(data[key]):
+        if key in data and not (_is_number(data[key]) and math.isfinite(data[key])):
             raise Unreadable(f"{key} is {_short(data[key])}, not a number")
+    if not isinstance(data.get("policy_map"), dict | None) or not isinstance(
+        data.get("rollout_video"), str | None
+    ):
+        raise Unreadable("its policy_map or rollout_video is not what the run wrote")
+
+
+# The shape of what a curve row holds besides its scalar metrics: one value per evaluation weight (k),
+# a return per weight (k, d objectives), a set of returns (any number, d) or a cell (2).
+SHAPES = {
+    "op_per_weight": "k",
+    "steps_per_weight": "k",
+    "returns_start": "kd",
+    "front_start": "*d",
+    "set_start": "*d",
+    "start": "2",
+}
+
+
+def _check_row(row: dict[str, Any], where: str, experiment: Experiment) -> None:
+    """Raise ``Unreadable`` unless every metric of ``row`` is a finite number, or an array of the shape the
+    evaluation gives it for the experiment's weights (which the row holds, as evaluated)."""
+    weights = _array(row, "weights", where)
+    if weights is None or weights.ndim != 2 or 0 in weights.shape:
+        raise Unreadable(f"its weights {where} are {_short(row.get('weights'))}, not a table of weights")
+    k, d = weights.shape
+    try:
+        expected = check_weights(experiment.weights, d)
+    except ValueError:
+        expected = None
+    if expected is None or expected.shape != weights.shape or not np.allclose(expected, weights):
+        raise Unreadable(f"its weights {where} are not the experiment's")
+    sizes = {"k": k, "d": d, "2": 2}
+    for key in (*SUMMARISED, *PLOTTED):
+        if key not in row:
+            continue
+        value = _array(row, key, where)
+        if value is None:
+            raise Unreadable(f"{key} {where} is {_short(row[key])}, not a number")
+        if not np.all(np.isfinite(value)):
+            raise Unreadable(f"{key} {where} is {_short(row[key])}, not a finite number")
+        shape = SHAPES.get(key, "")
+        if shape.startswith("*") and value.size == 0:
+            continue  # an empty set of returns
+        if value.ndim != len(shape) or any(
+            c != "*" and n != sizes[c] for c, n in zip(shape, value.shape, strict=True)
+        ):
+            wanted = "a number" if not shape else f"({', '.join(str(sizes.get(c, 'any')) for c in shape)})"
+            raise Unreadable(f"{key} {where} has shape {value.shape}, the evaluation gives it {wanted}")
+
+
+def _array(row: dict[str, Any], key: str, where: str) -> np.ndarray | None:
+    """``row[key]`` as a float array, or ``None`` if it is not numbers (or a ragged list of them)."""
+    value = row.get(key)
+    if not _is_numbers(value):
+        return None
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except ValueError:  # ragged
+        return None
 
 
 def _is_number(value: Any) -> bool:

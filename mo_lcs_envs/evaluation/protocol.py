@@ -13,6 +13,7 @@ offers ``predict_front(obs)`` or ``track(obs, target)`` is also scored on its ow
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
@@ -38,12 +39,29 @@ OP_ATOL = 1e-12
 POINT_RTOL = 1e-6
 # A rollout of an env built without a TimeLimit stops after this many steps.
 DEFAULT_MAX_STEPS = 1000
+# The attribute that marks an exception raised inside one of the agent's methods (its value names the
+# method), so that a caller reports it as the agent's error, with its traceback, not as its own.
+RAISED_IN_AGENT = "mo_lcs_raised_in_agent"
 
 
 class Agent(Protocol):
     """What the protocol needs of an agent: a greedy action for a linear preference."""
 
     def act(self, obs: Any, weights: np.ndarray) -> Any: ...
+
+
+def blame_agent(error: BaseException, method: str) -> None:
+    """Mark ``error`` as raised inside the agent's ``method`` (the innermost call marks it first)."""
+    if raised_in_agent(error) is None:
+        with contextlib.suppress(AttributeError):  # an exception type without a __dict__: left unmarked
+            setattr(error, RAISED_IN_AGENT, method)
+
+
+def raised_in_agent(error: BaseException) -> str | None:
+    """The agent method that raised ``error`` (``"act(obs, weights)"``, ``"learn(env, ...)"``), or ``None``
+    for an error of the protocol, the harness or the env."""
+    method = getattr(error, RAISED_IN_AGENT, None)
+    return method if isinstance(method, str) else None
 
 
 def default_weights(reward_dim: int = 2) -> np.ndarray:
@@ -61,7 +79,7 @@ def check_weights(weights: Any, reward_dim: int) -> np.ndarray:
     """Validate evaluation weights: shape ``(k, reward_dim)``, non-negative, each row summing to 1."""
     if weights is None:
         return default_weights(reward_dim)
-    array = np.asarray(weights, dtype=np.float64)
+    array = np.array(weights, dtype=np.float64)  # a copy: the caller's array is never the one scored
     if array.ndim == 1:
         array = array[None, :]
     if array.ndim != 2 or array.shape[0] == 0 or array.shape[1] != reward_dim:
@@ -122,9 +140,18 @@ def _episode(
     actions: list | None = None,
 ):
     """One greedy episode: (discounted return, undiscounted return, steps, last info); the actions taken
-    are appended to ``actions`` when given."""
+    are appended to ``actions`` when given. ``act`` is handed a copy of ``weights`` at every step, so an
+    agent that changes the array it is given changes neither the caller's weights nor its own score."""
     act = agent.act
-    return _run_episode(env, lambda obs: act(obs, weights), options, seed, gamma, actions)
+
+    def choose(obs: Any) -> Any:
+        try:
+            return act(obs, weights.copy())
+        except Exception as error:
+            blame_agent(error, "act(obs, weights)")
+            raise
+
+    return _run_episode(env, choose, options, seed, gamma, actions)
 
 
 def _run_episode(
@@ -399,9 +426,12 @@ def _agent_set(
         targets = as_points(front)
     else:
         obs, _ = env.reset(seed=seed, options=options)
-        targets = _distinct(
-            as_points(agent.predict_front(obs), name=f"{type(agent).__name__}.predict_front()")
-        )
+        try:
+            predicted = agent.predict_front(obs)
+        except Exception as error:
+            blame_agent(error, "predict_front(obs)")
+            raise
+        targets = _distinct(as_points(predicted, name=f"{type(agent).__name__}.predict_front()"))
         if targets.shape[0] == 0:
             return np.zeros((0, reward_dim))
         if targets.shape[1] != reward_dim:
@@ -430,7 +460,11 @@ def _tracked_return(
     target = np.array(point, dtype=np.float64)
 
     def choose(obs: Any) -> Any:
-        return track(obs, target)
+        try:
+            return track(obs, target.copy())
+        except Exception as error:
+            blame_agent(error, "track(obs, target)")
+            raise
 
     def observe(values: list[float]) -> None:
         nonlocal target

@@ -8,7 +8,9 @@ the target, so a reader (a docs build, a browser) never sees a half-written imag
 
 from __future__ import annotations
 
+import errno
 import os
+import subprocess
 from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
@@ -18,11 +20,14 @@ import numpy as np
 
 from mo_lcs_envs._files import atomic_path, write_atomically
 
-__all__ = ["mp4_available", "save_gif", "save_mp4", "save_png"]
+__all__ = ["decodes", "mp4_available", "save_gif", "save_mp4", "save_png"]
 
 # GIF frame delays are stored in hundredths of a second, so faster rates cannot be represented.
 MAX_GIF_FPS = 100
 MAX_MP4_FPS = 1000  # far above any display rate; an absurd rate makes ffmpeg fail
+# An encoder that fails with less room than this left beside its file is taken to have filled the disk.
+DISK_FULL_BYTES = 1 << 20
+DECODE_SECONDS = 120  # ffmpeg decodes a rollout's few hundred small frames in well under a second
 
 
 def save_gif(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: int) -> Path:
@@ -59,8 +64,8 @@ def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
     """Writes ``frames`` as an H.264 MP4 (imageio + imageio-ffmpeg, the ``video`` extra), atomically.
 
     The frames' sides must be even (yuv420p, what players expect, needs them; every frame this package
-    renders has them). An encoder that fails without saying so is an ``OSError``, and the file that was
-    there is kept.
+    renders has them). An encoder that fails without saying so (it wrote nothing, or a file that does
+    not decode, as ffmpeg may on a full disk) is an ``OSError``, and the file that was there is kept.
     """
     if isinstance(fps, bool) or not isinstance(fps, int) or not 0 < fps <= MAX_MP4_FPS:
         raise ValueError(f"fps must be an int in 1..{MAX_MP4_FPS}, got {fps!r}")
@@ -75,10 +80,73 @@ def save_mp4(frames: Sequence[np.ndarray], path: str | os.PathLike[str], fps: in
     # ffmpeg picks the container from the suffix, so the temporary file keeps ".mp4"
     with atomic_path(path, suffix=".tmp.mp4") as temporary:
         frames_any: list[Any] = list(arrays)  # imageio's stub wants List[ArrayLike] (list is invariant)
-        imageio.mimwrite(temporary, frames_any, fps=fps, codec="libx264", macro_block_size=2)
-        if temporary.stat().st_size == 0:  # imageio does not always raise when ffmpeg fails
-            raise OSError(f"the MP4 encoder wrote nothing for {path}; the old file, if any, is kept")
+        try:
+            imageio.mimwrite(
+                temporary, frames_any, fps=fps, codec="libx264", macro_block_size=2, ffmpeg_log_level="quiet"
+            )  # quiet: its failures are found and said below, in one line
+        except (OSError, RuntimeError) as error:
+            if isinstance(error, OSError) and error.errno is not None:
+                raise  # the system's own error (a full disk says so)
+            _raise_if_disk_full(temporary, path)  # ffmpeg's exit, which does not say why
+            raise OSError(
+                f"the MP4 encoder failed for {path} ({error}); the old file, if any, is kept"
+            ) from None
+        failure = "wrote nothing" if temporary.stat().st_size == 0 else None  # imageio may not raise
+        if failure is None and not decodes(temporary):
+            failure = "wrote a file that does not decode"
+        if failure is not None:
+            _raise_if_disk_full(temporary, path)
+            raise OSError(f"the MP4 encoder {failure} for {path}; the old file, if any, is kept")
     return Path(path)
+
+
+def _raise_if_disk_full(temporary: Path, path: str | os.PathLike[str]) -> None:
+    """An encoder that failed on a disk with (almost) no room left ran out of it: say so, as a write
+    that finds the disk full does (``ENOSPC``), so that a caller stops instead of trying the next file."""
+    try:
+        free = os.statvfs(temporary.parent)
+    except (OSError, AttributeError):  # no statvfs (Windows)
+        return
+    if free.f_bavail * free.f_frsize < DISK_FULL_BYTES:
+        raise OSError(errno.ENOSPC, f"cannot write {path}: {os.strerror(errno.ENOSPC)}")
+
+
+def decodes(path: str | os.PathLike[str]) -> bool:
+    """Whether the GIF or MP4 at ``path`` decodes, every frame of it (a file cut short by a full disk or
+    a killed encoder does not). Needs Pillow for a GIF and imageio-ffmpeg for an MP4 (an ``ImportError``
+    without them)."""
+    path = Path(path)
+    if path.suffix.lower() == ".mp4":
+        if not mp4_available():
+            raise ImportError('Checking MP4 files needs imageio-ffmpeg: pip install "mo-lcs-envs[video]"')
+        import imageio_ffmpeg
+
+        command = [
+            imageio_ffmpeg.get_ffmpeg_exe(),
+            "-v",
+            "error",
+            "-nostdin",
+            "-i",
+            str(path),
+            "-f",
+            "null",
+            "-",
+        ]
+        try:
+            decoded = subprocess.run(command, capture_output=True, text=True, timeout=DECODE_SECONDS)
+        except subprocess.TimeoutExpired:
+            return False
+        return decoded.returncode == 0 and not decoded.stderr.strip()
+    image_module = _import_pil()
+    from PIL import ImageSequence
+
+    try:
+        with image_module.open(path) as image:
+            for frame in ImageSequence.Iterator(image):
+                frame.load()
+    except (OSError, ValueError, IndexError, SyntaxError, EOFError):  # what Pillow raises for a bad file
+        return False
+    return True
 
 
 def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> Path:
