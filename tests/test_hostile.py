@@ -293,6 +293,18 @@ def test_mountain_car_reset_bounds_must_be_positions_of_the_space(options):
     assert env.observation_space.contains(obs)
 
 
+@pytest.mark.parametrize(
+    "coin_values",
+    [{"1": True, "2": 30.0}, {"1": 60.0, "2": np.True_}, {"1": 1e39, "2": 30.0}, {"1": "60", "2": 30.0},
+     [("1", 60.0), ("2", 30.0)], {"1": 60.0, "2": float("inf")}],
+)  # fmt: skip
+def test_coin_values_must_be_numbers_finite_in_float32(coin_values):
+    with pytest.raises(ValueError, match="coin_values"):
+        gym.make("MOCoinRunStepVsReward-Env1-v0", coin_values=coin_values)
+    env = gym.make("MOCoinRunStepVsReward-Env1-v0", coin_values={"1": np.float32(60), "2": 3.0e38})
+    assert env.unwrapped.reward_space.contains(np.array([3.0e38, -1.0], dtype=np.float32))
+
+
 @pytest.mark.parametrize("env_id", sorted(mo_lcs_envs.ENV_IDS))
 def test_a_huge_action_is_an_invalid_action(env_id):
     env = gym.make(env_id)

@@ -25,7 +25,13 @@ from mo_lcs_envs.core import observations
 from mo_lcs_envs.core.cells import SYMBOL_CODES, Cell
 from mo_lcs_envs.core.pareto import check_gamma, convex_coverage_set, discounted_steps, front_from_distances
 from mo_lcs_envs.core.time_limit import TimeLimited
-from mo_lcs_envs.core.validation import check_action, check_cell, check_render_mode, check_reset_options
+from mo_lcs_envs.core.validation import (
+    FLOAT32_MAX,
+    check_action,
+    check_cell,
+    check_render_mode,
+    check_reset_options,
+)
 
 Position = tuple[int, int]
 
@@ -54,7 +60,6 @@ def check_layout(layout: Sequence[str]) -> tuple[str, ...]:
     return rows
 
 
-_FLOAT32_MAX = float(np.finfo(np.float32).max)  # rewards are float32: a larger value would be inf
 
 
 def check_values(values: Sequence[float], expected: int, name: str) -> tuple[float, ...]:
@@ -68,7 +73,7 @@ def check_values(values: Sequence[float], expected: int, name: str) -> tuple[flo
     except (TypeError, ValueError):
         raise ValueError(f"{name} must contain numbers, got {tuple(values)!r}") from None
     # finite in float32 too: the rewards and reward_space are float32 (1e39 would be inf there)
-    if not all(np.isfinite(v) and 0 < v <= _FLOAT32_MAX for v in floats):
+    if not all(np.isfinite(v) and 0 < v <= FLOAT32_MAX for v in floats):
         raise ValueError(f"{name} must be finite (in float32) and positive, got {floats!r}")
     return floats
 

@@ -14,6 +14,9 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import InvalidAction
 
+# Rewards and reward spaces are float32: a reward value above this would be inf there.
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
 
 def check_action(action: Any, space: spaces.Space, names: Sequence[str] = (), who: str = "") -> int:
     """``action`` as a Python int if ``space`` contains it (bools excluded), else ``InvalidAction``."""

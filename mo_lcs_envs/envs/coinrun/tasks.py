@@ -24,6 +24,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mo_lcs_envs.core.pareto import discounted_steps
+from mo_lcs_envs.core.validation import FLOAT32_MAX
 from mo_lcs_envs.envs.coinrun import engine as eng
 
 Position = tuple[int, int]
@@ -229,12 +230,19 @@ TASKS: Mapping[str, type[Task]] = {t.name: t for t in (CoinTask, ActionBias, Ste
 
 
 def check_coin_values(coin_values: Mapping[str, float] | None) -> dict[str, float]:
-    """``coin_values`` (default: Step vs Reward's) checked: both coins, finite values >= 0."""
+    """``coin_values`` (default: Step vs Reward's) checked: both coins, real numbers (not ``bool``) >= 0
+    and finite in float32, the dtype of the rewards and the reward space (1e39 would be inf there)."""
+    if coin_values is not None and not isinstance(coin_values, Mapping):
+        raise ValueError(f"coin_values must map both '1' and '2' to numbers, got {coin_values!r}")
     values = dict(DEFAULT_COIN_VALUES if coin_values is None else coin_values)
     if set(values) != set(eng.COIN_CHARS) or not all(
-        isinstance(v, (int, float)) and np.isfinite(v) and v >= 0 for v in values.values()
-    ):
-        raise ValueError(f"coin_values must map both '1' and '2' to finite values >= 0, got {coin_values!r}")
+        isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+        and np.isfinite(v) and 0 <= v <= FLOAT32_MAX
+        for v in values.values()
+    ):  # fmt: skip
+        raise ValueError(
+            f"coin_values must map both '1' and '2' to numbers >= 0 and finite in float32, got {coin_values!r}"
+        )
     return {k: float(v) for k, v in values.items()}
 
 
