@@ -67,7 +67,7 @@ def save_npz(path: str | os.PathLike[str], meta: dict[str, Any], arrays: dict[st
     Nothing is pickled: ``load_npz`` reads the file with ``allow_pickle=False``. Saving over a symlink
     writes the file it points to (beside it), an existing file keeps its permissions, and anything but a
     regular file (a device, FIFO or socket) is a ``ValueError`` naming it. Missing parent folders are
-    created (``agent.save("run/moxcs.npz")``, as in AGENTS-SPEC §1).
+    created (``agent.save("run/moxcs.npz")``, as the agent pages of the docs do).
     """
     target = Path(os.path.realpath(path))
     if target.is_dir():

@@ -1,4 +1,4 @@
-"""The learning curve every agent's ``learn`` returns (AGENTS-SPEC §1: it includes ``history.steps``)."""
+"""The learning curve every agent's ``learn`` returns (docs/agents/index.md: it includes ``history.steps``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Evaluation cost against learning cost on the default demo (issue 4): evaluation must stay < 20 %.
+"""Evaluation cost against learning cost on the default demo: evaluation must stay < 20 %.
 
 Runs the demo's experiment (the best available baseline on MOMaze4-v0, its problems and eval_every) for
 one seed in-process and prints the learning time, the evaluation time (every snapshot: 25 open cells x

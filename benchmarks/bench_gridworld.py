@@ -1,4 +1,4 @@
-"""Grid-world speed against MO-Gymnasium's Deep Sea Treasure, measured in the same run (issue 2).
+"""Grid-world speed against MO-Gymnasium's Deep Sea Treasure, measured in the same run.
 
 Both envs are made with ``gymnasium.make`` and their default wrappers, stepped with the same pre-drawn
 random actions (so action sampling is not timed), in interleaved rounds; the best round of each is kept.

@@ -1,4 +1,4 @@
-"""Multi-agent speed: PettingZoo's ``performance_benchmark`` on ours and on MOMAland's item gathering (issue 7).
+"""Multi-agent speed: PettingZoo's ``performance_benchmark`` on ours and on MOMAland's item gathering.
 
 ``pettingzoo.test.performance_benchmark`` steps an AEC env with random actions for 5 seconds and prints
 turns (agent steps) per second. It is run here on the AEC forms of ``multi_maze_v0`` and

@@ -1,4 +1,4 @@
-"""MOXCS learning on the bi-objective mazes (issue 5): %OP per weight and THV / THV* against problems.
+"""MOXCS learning on the bi-objective mazes: %OP per weight and THV / THV* against problems.
 
 Each seed runs through the benchmark harness (``mo_lcs_envs.benchmark.runner.run_seed``: the agent is
 built from the registry, learns in chunks, and ``mo_lcs_envs.evaluation.evaluate`` scores a snapshot
@@ -23,7 +23,7 @@ from mo_lcs_envs.benchmark.experiment import Experiment
 from mo_lcs_envs.benchmark.runner import run_seed
 
 REPORTING = 1  # index of the thesis' reporting weight (0.1, 0.9) among the 11 evaluation weights
-TARGETS = {"MOMaze4-v0": 300, "MOMaze5-v0": 400, "MOMaze6-v0": 400}  # problems for %OP (issue 5)
+TARGETS = {"MOMaze4-v0": 300, "MOMaze5-v0": 400, "MOMaze6-v0": 400}  # problems for %OP (docs/agents/moxcs.md)
 THV_TARGET = ("MOMaze4-v0", 600)  # THV >= 0.99 THV* within 600 problems on Maze4
 
 

@@ -4,8 +4,8 @@ Thesis Fig 3.5: ``{A1, A2} x {single, complete, core, jaccard}`` on the bi-objec
 ``MOMaze4-v0`` with its final rewards (30, 100), gamma 0.9, the preset ``ParetoXCSConfig.thesis_maze()``,
 evaluated every ``--eval-every`` problems with ``mo_lcs_envs.evaluation.evaluate`` (11 weights, every
 open cell). Printed per combination: the mean THV / THV* over the seeds at each checkpoint, then
-%OP (mean over the 11 weights) and %OP of the weight (0.1, 0.9) at the last one, and the acceptance check
-of issue 6 for A2-core (THV >= 0.99 THV*, %OP(0.1, 0.9) = 100 %, mean %OP >= 98 % by problem 450 and at
+%OP (mean over the 11 weights) and %OP of the weight (0.1, 0.9) at the last one, and the learning check
+of ``tests/test_pareto_xcs_slow.py`` for A2-core (THV >= 0.99 THV*, %OP(0.1, 0.9) = 100 %, mean %OP >= 98 % by problem 450 and at
 every checkpoint after it)::
 
     .venv/bin/python benchmarks/bench_pareto_xcs.py                       # 8 combinations x 10 seeds
@@ -56,7 +56,7 @@ def run(combo: str, seed: int, problems: int, eval_every: int) -> dict:
 
 
 def meets(point: dict) -> bool:
-    """Issue 6's bar at one checkpoint."""
+    """The slow learning check's bar at one checkpoint (docs/agents/pareto_xcs.md)."""
     return point["thv_ratio"] >= 0.99 and point["op_01"] >= 1.0 - 1e-12 and point["op"] >= 0.98
 
 

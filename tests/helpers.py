@@ -38,7 +38,7 @@ def assert_doc_sections(doc: str | None) -> None:
     assert re.search(table_header, doc_section(doc, "Reward Space"))
 
 
-# The canonical moves by action name (SPEC §1); the env's action_names give the action order.
+# The canonical moves by action name (docs/conventions.md); the env's action_names give the action order.
 MOVE_OF_NAME = {"north": (-1, 0), "east": (0, 1), "south": (1, 0), "west": (0, -1)}
 PASSABLE = ".FGH"
 

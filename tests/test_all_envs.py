@@ -16,7 +16,7 @@ from helpers import assert_doc_sections, doc_section, scripted_episodes
 VECTOR_REWARD_WARNING = "The reward returned by `step()` must be a float"
 
 
-# SPEC §1: the single-objective CoinRun ids return a Python float reward, inside a shape-() reward_space.
+# The single-objective CoinRun ids (docs/envs/coinrun.md) return a Python float reward, inside a shape-() reward_space.
 SCALAR_REWARD_IDS = {"CoinRun-Env1-v0", "CoinRun-Env5-v0"}
 
 

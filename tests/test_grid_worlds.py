@@ -23,7 +23,7 @@ GRID_IDS = [i for i in mo_lcs_envs.ENV_IDS if isinstance(gym.make(i).unwrapped, 
 DST_CONVEX_STEPS = (1, 3, 5, 7, 8, 9, 13, 14, 17, 19)
 
 
-# ---------------------------------------------------------------- maps, exactly as SPEC §2 draws them
+# ---------------------------------------------------------------- maps, exactly as the thesis draws them
 @pytest.mark.parametrize(
     ("env_id", "shape", "n_open", "finals"),
     [
@@ -123,7 +123,7 @@ def test_position_and_index_modes(mode):
     ["MODeepSeaTreasureCorridor-v0", "MOMaze4-v0", "MOMaze5-v0", "MOMaze6-v0", "MOMultiMaze-Single-v0"],
 )
 def test_markov_under_neighbors(env_id):
-    """No two open cells share a "neighbors" observation (DSTC: 19 cells, SPEC §2)."""
+    """No two open cells share a "neighbors" observation (DSTC: 19 cells, thesis §4.5.1)."""
     env = gym.make(env_id, obs_mode="neighbors").unwrapped
     seen: dict[bytes, tuple[int, int]] = {}
     for cell in env.open_cells:

@@ -1,4 +1,4 @@
-"""save/load round trips, rules() and explain(), and the config docstrings (AGENTS-SPEC §1)."""
+"""save/load round trips, rules() and explain(), and the config docstrings (docs/agents/index.md)."""
 
 from __future__ import annotations
 

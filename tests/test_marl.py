@@ -1,4 +1,4 @@
-"""The multi-agent grid worlds (issue 7): PettingZoo's and MOMAland's own tests, and our checks beyond them."""
+"""The multi-agent grid worlds: PettingZoo's and MOMAland's own tests, and our checks beyond them."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Slow acceptance check of Pareto Q-learning on MO-Gymnasium's own Deep Sea Treasure (issue 6)."""
+"""Slow acceptance check of Pareto Q-learning on MO-Gymnasium's own Deep Sea Treasure (docs/agents/pql.md)."""
 
 from __future__ import annotations
 

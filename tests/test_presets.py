@@ -43,7 +43,7 @@ CASES = [
      {**THREE_WEIGHTS, "p_hash": 0.6, "n": 80_000}),
     (MOXCSConfig.thesis_action_bias_generalisation_env5, "§5.7 train Env5",
      {**THREE_WEIGHTS, "p_hash": 0.7, "n": 80_000}),
-    # Step vs Reward and after: the thesis' first objective is time; SPEC's reward is [coin, time]
+    # Step vs Reward and after: the thesis' first objective is time; the env's reward is [coin, time]
     (MOXCSConfig.thesis_step_vs_reward, "§5.6.2 Env1",
      {**COINRUN, **THREE_WEIGHTS, "n": 8_000_000, "theta_ga": 2000, "p_i": (20.0, 0.2),
       "epsilon_i": (0.001, 0.0001), "f_i": (10.0, 10.0)}),

@@ -12,7 +12,7 @@ import pytest
 import mo_lcs_envs
 from mo_lcs_envs.registration import ENV_TABLE, register_envs
 
-SPEC_IDS = {
+REGISTERED_IDS = {
     "MOMaze4-v0",
     "MOMaze5-v0",
     "MOMaze6-v0",
@@ -38,14 +38,14 @@ SPEC_IDS = {
     "MOCoinRunMultiCoin-Env1-v0",
     "MOCoinRunMultiCoin-Env5-v0",
 }
-# SPEC §1: these return a Python float reward.
+# These return a Python float reward (docs/envs/coinrun.md).
 SCALAR_REWARD_IDS = {"CoinRun-Env1-v0", "CoinRun-Env5-v0"}
 
 
-def test_table_has_every_spec_id_once():
+def test_table_has_every_registered_id_once():
     ids = [row.id for row in ENV_TABLE]
     assert len(ids) == len(set(ids))
-    assert set(ids) >= SPEC_IDS
+    assert set(ids) >= REGISTERED_IDS
     assert tuple(ids) == mo_lcs_envs.ENV_IDS
 
 
@@ -67,7 +67,7 @@ def test_row_is_what_gym_make_builds(row):
 def test_register_is_idempotent():
     register_envs()
     register_envs()
-    assert {i for i in gym.registry if i in SPEC_IDS} == SPEC_IDS
+    assert {i for i in gym.registry if i in REGISTERED_IDS} == REGISTERED_IDS
 
 
 def test_no_id_collides_with_mo_gymnasium():
@@ -92,7 +92,7 @@ def test_make_with_module_prefix_needs_no_import(env_id, cls):
     assert out.stdout.strip() == cls
 
 
-@pytest.mark.parametrize("env_id", sorted(SPEC_IDS))
+@pytest.mark.parametrize("env_id", sorted(REGISTERED_IDS))
 def test_mo_gymnasium_make(env_id):
     env = mo_gymnasium.make(env_id)
     env.reset(seed=0)

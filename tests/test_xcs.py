@@ -98,7 +98,7 @@ def test_seed_fixes_the_run():
 @pytest.mark.slow
 @pytest.mark.parametrize("env_id", ["MOMaze4-v0", "MOMaze5-v0", "MOMaze6-v0"])
 def test_xcs_learns_the_optimal_scalar_policy(env_id):
-    """Issue 5: greedy optimal from every open cell within 2000 explore problems in >= 8 of 10 seeds
+    """Greedy optimal from every open cell within 2000 explore problems in >= 8 of 10 seeds
     (LinearReward (0.5, 0.5), gamma 0.71). Prints the problems each seed needed."""
     needed = []
     for seed in range(10):

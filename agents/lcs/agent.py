@@ -1,4 +1,4 @@
-"""The interface every LCS agent shares (AGENTS-SPEC §1): learn, act, rules, explain, save, load.
+"""The interface every LCS agent shares (docs/agents/index.md): learn, act, rules, explain, save, load.
 
 ``agents.XCS`` subclasses :class:`LCSAgent`, ``agents.MOXCS`` and ``agents.ParetoXCS`` its vector-reward
 form :class:`VectorLCSAgent`, supplying their config class, their weight vectors and how ``act`` reads

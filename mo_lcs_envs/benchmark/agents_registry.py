@@ -39,7 +39,7 @@ class AgentEntry:
     factory: AgentFactory | None = None
     # for the baselines: the class in the `agents` package, imported when first used
     target: str | None = None
-    # a scalar agent takes no reward_dim (AGENTS-SPEC §1) ...
+    # a scalar agent takes no reward_dim (docs/agents/index.md, the common interface) ...
     scalar: bool = False
     # ... and may need the harness to scalarise the env's vector reward (agent_config["scalarize_weights"])
     needs_scalar_reward: bool = False

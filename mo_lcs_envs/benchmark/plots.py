@@ -137,7 +137,7 @@ def front_plot(plt, experiment: Experiment, result: Mapping[str, Any], path: Pat
         ax.scatter(own[:, 0], own[:, 1], marker="x", color="C2", label="agent's set", zorder=4)
     where = f" from {tuple(last['start'])}" if "start" in last else " from the start"
     ax.set_title(f"{experiment.eval_env_id or experiment.env_id}: learned vs true front{where}")
-    # every grid world's reward is [time, treasure] (SPEC §1); the other families order theirs otherwise
+    # every grid world's reward is [time, treasure] (docs/conventions.md); the other families order theirs otherwise
     grid = hasattr(base, "open_cells")
     ax.set_xlabel("objective 0 (time)" if grid else "objective 0")
     ax.set_ylabel("objective 1 (treasure)" if grid else "objective 1")

@@ -1,4 +1,4 @@
-"""The evaluation protocol (AGENTS-SPEC §3): score any agent with ``act(obs, weights)`` against exact fronts.
+"""The evaluation protocol (docs/benchmark.md): score any agent with ``act(obs, weights)`` against exact fronts.
 
 Scores are computed on an evaluation copy of the env, never on the one the agent learns in. For grid
 worlds every open cell is a start (thesis §3.3.2): THV (eqs 3.7-3.8), THV*, %OP per weight, and front
@@ -31,7 +31,7 @@ from mo_lcs_envs.core.pareto import (
 from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
-# AGENTS-SPEC §3: a learned return attains the optimum when within this relative tolerance (plus an
+# %OP (docs/benchmark.md, "What is measured"): a learned return attains the optimum when within this relative tolerance (plus an
 # absolute floor for an optimum of exactly 0, which no relative tolerance reaches).
 OP_RTOL = 1e-6
 OP_ATOL = 1e-12
@@ -222,7 +222,7 @@ def rollout(
 
 
 def attains(value: float, optimum: float) -> bool:
-    """%OP's test (AGENTS-SPEC §3): ``value`` attains ``optimum`` within the relative tolerance
+    """%OP's test (docs/benchmark.md, "What is measured"): ``value`` attains ``optimum`` within the relative tolerance
     ``OP_RTOL`` (an optimum of exactly 0 with the absolute ``OP_ATOL``)."""
     return value >= optimum - (OP_RTOL * abs(optimum) + OP_ATOL)
 
