@@ -173,3 +173,28 @@ def test_the_tutorials_code_runs(name, tmp_path, monkeypatch):
         result = subprocess.run([str(script), *args[1:]], capture_output=True, text=True, timeout=600)
         assert result.returncode == 0, result.stdout + result.stderr
     assert mo_lcs_envs.__version__
+
+
+AGENT_PAGES = ["xcs", "moxcs", "pareto_xcs", "pql", "q_learning"]
+
+
+@pytest.mark.parametrize("name", AGENT_PAGES)
+def test_the_agent_pages_code_runs(name, tmp_path, monkeypatch):
+    """Every python block of an agent page, in order, in one namespace: the quick start at the top and
+    the worked example that reads what it learned (its asserts check what the page says it shows)."""
+    page = DOCS / "agents" / f"{name}.md"
+    blocks = _blocks(page, "python")
+    assert len(blocks) >= 2, f"{page} needs its quick start and its worked example"
+    monkeypatch.chdir(tmp_path)  # the quick starts save the agent to the working folder
+    namespace: dict = {"__name__": f"agent_page_{name}"}
+    for block in blocks:
+        exec(compile(block, str(page), "exec"), namespace)
+
+
+@pytest.mark.parametrize("name", AGENT_PAGES)
+def test_every_agent_page_has_the_same_sections(name):
+    headings = re.findall(r"^## (.+)$", (DOCS / "agents" / f"{name}.md").read_text(encoding="utf-8"), re.M)
+    for section in ("The algorithm", "Defaults and presets", "Deviations", "Reproducing the numbers"):
+        assert any(h.startswith(section) for h in headings), f"{name}.md has no '{section}' section"
+    assert "Results" in headings and any(h.startswith("Worked example") for h in headings), headings
+    assert f"```{{include}} results/{name}.md" in (DOCS / "agents" / f"{name}.md").read_text(encoding="utf-8")
