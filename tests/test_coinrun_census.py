@@ -190,7 +190,7 @@ def test_every_settled_value_is_the_best_return_of_a_replayed_route(env_id):
 
 # ---------------------------------------------------------------------------------- neighbors_markov
 def view_of(env) -> View:
-    """The env's neighbour view, rebuilt from its public description."""
+    """The env's neighbor view, rebuilt from its public description."""
     return View(env.observed_layout, {cell for cell, _ in env.markers}, env.coin_cells, env.goal)
 
 
@@ -199,7 +199,7 @@ def describe(view):
 
 
 def without_bits(view, *dropped: int):
-    """``neighbors_markov`` with the given extra bits (0-based after the neighbour bits) always 0."""
+    """``neighbors_markov`` with the given extra bits (0-based after the neighbor bits) always 0."""
 
     def observe(engine):
         obs = view.observe(engine, "neighbors_markov").copy()

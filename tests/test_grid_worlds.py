@@ -84,7 +84,7 @@ def test_neighbors_encoding_by_hand():
     assert info["neighbors"] == "TTTT.TT."
     assert obs.tolist() == [0, 1] * 4 + [0, 0] + [0, 1] * 2 + [0, 0]
     assert obs.dtype == np.int8 and env.observation_space == gym.spaces.MultiBinary(16)
-    # next to F at (1, 6): from (2, 6) the N neighbour is F (code 2 = "10")
+    # next to F at (1, 6): from (2, 6) the N neighbor is F (code 2 = "10")
     obs, info = env.reset(options={"start": (2, 6)})
     assert info["neighbors"][1] == "F" and obs[2:4].tolist() == [1, 0]
     assert dict(env.symbol_codes) == {".": 0, "T": 1, "F": 2, "G": 3, "H": 4, "N": 5} == dict(SYMBOL_CODES)

@@ -205,7 +205,7 @@ class GridWorld(TimeLimited, gym.Env):
 
     @property
     def bits_per_cell(self) -> int:
-        """Bits per neighbour in the "neighbors" observation."""
+        """Bits per neighbor in the "neighbors" observation."""
         return self._bits
 
     @property

@@ -16,7 +16,7 @@ from mo_lcs_envs.core.cells import OUTSIDE, PERCEIVED, SYMBOL_CODES
 
 OBS_MODES = ("neighbors", "position", "index")
 
-# The 8 neighbours read top-to-bottom, left-to-right: NW, N, NE, W, E, SW, S, SE (thesis §3, §4.5.1).
+# The 8 neighbors read top-to-bottom, left-to-right: NW, N, NE, W, E, SW, S, SE (thesis §3, §4.5.1).
 NEIGHBOR_OFFSETS: tuple[tuple[int, int], ...] = (
     (-1, -1),
     (-1, 0),

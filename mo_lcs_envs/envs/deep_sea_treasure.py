@@ -111,7 +111,7 @@ class MODeepSeaTreasureCorridor(MODeepSeaTreasure):
     The corridor variant of thesis §4.5.1 (Fig 4.10), reconstructed: the DST map with
     every open cell farther than one cell (Chebyshev distance) from all treasures turned into wall, and
     two marker walls `N` at `(0, 2)` and `(2, 5)` so that no two of the 19 open cells share a
-    "neighbors" observation (the problem is Markov for a classifier system reading its 8 neighbours).
+    "neighbors" observation (the problem is Markov for a classifier system reading its 8 neighbors).
     Treasure values come from `treasures=` as in `MODeepSeaTreasure-v0` (thesis values by default).
 
     ## Observation Space

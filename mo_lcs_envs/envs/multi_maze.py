@@ -27,7 +27,7 @@ class MOMultiMaze(GridWorld):
     Thesis §4.6.1 (Fig 4.18): three copies of a small maze (14 open cells, `F` top-right worth 20, `G`
     bottom-left worth 60) side by side, sharing their border columns (6 rows x 19 columns; copy `k`
     occupies columns `6k .. 6k+6`). An agent trained in one copy (`MOMultiMaze-Single-v0`) is tested in
-    all three (`MOMultiMaze-v0`): an LCS reading its 8 neighbours sees the same observations in every
+    all three (`MOMultiMaze-v0`): an LCS reading its 8 neighbors sees the same observations in every
     copy, so its rules transfer.
 
     `MOMultiMazeConnection-v0` (§4.6.2, Fig 4.20) opens the shared wall cells `(2, 6)` and `(2, 12)`

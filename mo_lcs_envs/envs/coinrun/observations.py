@@ -1,4 +1,4 @@
-"""What a CoinRun agent sees (``obs_mode``): the 8-neighbour view of the thesis (§5.3.1-§5.3.2), its
+"""What a CoinRun agent sees (``obs_mode``): the 8-neighbor view of the thesis (§5.3.1-§5.3.2), its
 Markov extension, the codes, the engine state and the spaces of each mode.
 
 ``"neighbors"`` reads the 8 cells around the agent's cell (the thesis' floored cell, ``engine.cell()``)
@@ -49,7 +49,7 @@ def check_obs_mode(obs_mode: str) -> str:
 
 
 class View:
-    """The neighbour view of one level: the level as marked, its coins and its code width.
+    """The neighbor view of one level: the level as marked, its coins and its code width.
 
     ``view`` is the level with the markers overlaid (top row first), ``marked`` the marker cells (a coin
     under a marker keeps reading as the marker), ``coin_cells`` the level's coins."""
