@@ -5,8 +5,8 @@ Thesis Fig 3.5: ``{A1, A2} x {single, complete, core, jaccard}`` on the bi-objec
 evaluated every ``--eval-every`` problems with ``mo_lcs_envs.evaluation.evaluate`` (11 weights, every
 open cell). Printed per combination: the mean THV / THV* over the seeds at each checkpoint, then
 %OP (mean over the 11 weights) and %OP of the weight (0.1, 0.9) at the last one, and the learning check
-of ``tests/test_pareto_xcs_slow.py`` for A2-core (THV >= 0.99 THV*, %OP(0.1, 0.9) = 100 %, mean %OP >= 98 % by problem 450 and at
-every checkpoint after it)::
+of ``tests/test_pareto_xcs_slow.py`` for A2-core (THV >= 0.99 THV*, %OP(0.1, 0.9) = 100 %, mean
+%OP >= 98 % by problem 450 and at every checkpoint after it)::
 
     .venv/bin/python benchmarks/bench_pareto_xcs.py                       # 8 combinations x 10 seeds
     .venv/bin/python benchmarks/bench_pareto_xcs.py --combos A2-core --seeds 10 --problems 3000

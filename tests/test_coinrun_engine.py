@@ -535,8 +535,8 @@ PG_TRACE_SHA256 = "cf8e9ccf6d5241ad136a9861a9a3030c911c67b2843a2771c048e9e662cd6
 
 @pytest.mark.parametrize("env_id", ["MOCoinRunMultiCoin-Env1-v0", "MOCoinRunMultiCoin-Env5-v0"])
 def test_observation_reads_the_coins_left_whatever_earlier_episodes_collected(env_id):
-    # Two episodes can collect the same number of coins but different ones; a cache keyed by the
-    # count once returned an earlier episode's view of a cell.
+    # Two episodes can collect the same number of coins but different ones: a cache of the view keyed
+    # by the count alone would return an earlier episode's view of a cell.
     env = gym.make(env_id, obs_mode="chars")
     game = env.unwrapped
     rng = np.random.default_rng(0)

@@ -167,7 +167,8 @@ def _is_integer_dtype(dtype: Any) -> bool:
 
 
 def representation_for(space: Any) -> Ternary | Interval:
-    """The condition representation of an observation space (ternary for binary inputs, thesis §4.2.2's intervals for integers), or ``TypeError``."""
+    """The condition representation of an observation space (ternary for binary inputs, thesis §4.2.2's
+    intervals for integers), or ``TypeError``."""
     if isinstance(space, spaces.MultiBinary):
         return Ternary(int(np.prod(space.shape)), tuple(space.shape))
     if isinstance(space, spaces.Box):

@@ -31,8 +31,9 @@ from mo_lcs_envs.core.pareto import (
 from mo_lcs_envs.core.time_limit import TimeLimited
 from mo_lcs_envs.evaluation.hypervolume import hypervolume
 
-# %OP (docs/benchmark.md, "What is measured"): a learned return attains the optimum when within this relative tolerance (plus an
-# absolute floor for an optimum of exactly 0, which no relative tolerance reaches).
+# %OP (docs/benchmark.md, "What is measured"): a learned return attains the optimum when within this
+# relative tolerance (plus an absolute floor for an optimum of exactly 0, which no relative tolerance
+# reaches).
 OP_RTOL = 1e-6
 OP_ATOL = 1e-12
 # Two returns are the same front point when they agree to this relative tolerance (recall, precision).
@@ -222,8 +223,8 @@ def rollout(
 
 
 def attains(value: float, optimum: float) -> bool:
-    """%OP's test (docs/benchmark.md, "What is measured"): ``value`` attains ``optimum`` within the relative tolerance
-    ``OP_RTOL`` (an optimum of exactly 0 with the absolute ``OP_ATOL``)."""
+    """%OP's test (docs/benchmark.md, "What is measured"): ``value`` attains ``optimum`` within the
+    relative tolerance ``OP_RTOL`` (an optimum of exactly 0 with the absolute ``OP_ATOL``)."""
     return value >= optimum - (OP_RTOL * abs(optimum) + OP_ATOL)
 
 
