@@ -29,8 +29,8 @@ from mo_lcs_envs.wrappers import DiscretizeObservation
 
 
 def test_pareto_xcs_defaults_learn_maze4():
-    """docs/agents/pareto_xcs.md: THV / THV* 0.989 (median of 10 seeds) at 200 problems, 1.000 from 600
-    (slow: tests/test_pareto_xcs_slow.py)."""
+    """benchmarks/RESULTS.md (Mazes, ParetoXCS): THV / THV* 0.989 (median of 10 seeds) at 200 problems,
+    1.000 from 600 (slow: tests/test_pareto_xcs_slow.py)."""
     env = gym.make("MOMaze4-v0")
     agent = ParetoXCS(env.observation_space, env.action_space, reward_dim=2, config=ParetoXCSConfig(gamma=0.9), seed=1)
     agent.learn(env, 200)
@@ -39,8 +39,8 @@ def test_pareto_xcs_defaults_learn_maze4():
 
 
 def test_moxcs_defaults_learn_maze4():
-    """docs/agents/moxcs.md: median %OP(0.1, 0.9) 100 % from 150 problems, every weight from 200 (slow:
-    tests/test_moxcs.py::test_moxcs_op_on_the_mazes)."""
+    """benchmarks/RESULTS.md (Mazes, MOXCS): median %OP(0.1, 0.9) 100 % from 150 problems, every weight
+    from 200 (slow: tests/test_moxcs.py::test_moxcs_op_on_the_mazes)."""
     env = gym.make("MOMaze4-v0")
     agent = MOXCS(env.observation_space, env.action_space, reward_dim=2, config=MOXCSConfig(), seed=0)
     for _ in range(4):  # in chunks of 50, as the harness evaluates (each call draws its own env seed)
@@ -50,8 +50,9 @@ def test_moxcs_defaults_learn_maze4():
 
 
 def test_xcs_defaults_learn_maze4():
-    """docs/agents/xcs.md: optimal from every open cell within 200 problems in most seeds (LinearReward
-    (0.5, 0.5), gamma 0.71; slow: tests/test_xcs.py::test_xcs_learns_the_optimal_scalar_policy)."""
+    """benchmarks/RESULTS.md (Mazes, XCS): optimal from every open cell within 200 problems in most seeds
+    (LinearReward (0.5, 0.5), gamma 0.71; slow:
+    tests/test_xcs.py::test_xcs_learns_the_optimal_scalar_policy)."""
     weight = np.array([0.5, 0.5])
     env = LinearReward(gym.make("MOMaze4-v0"), weight=weight)
     agent = XCS(env.observation_space, env.action_space, config=XCSConfig(), seed=0)
@@ -60,8 +61,9 @@ def test_xcs_defaults_learn_maze4():
 
 
 def test_pql_defaults_find_the_deep_sea_treasure_front():
-    """docs/agents/pql.md: the exact front of MO-Gymnasium's deep-sea-treasure-v0 from the start, gamma
-    0.99, after 1,500-3,600 episodes (slow: tests/test_pql_slow.py, 10 seeds)."""
+    """benchmarks/RESULTS.md (Deep Sea Treasure, Pareto Q-learning): the exact front of MO-Gymnasium's
+    deep-sea-treasure-v0 from the start, gamma 0.99, after 1,500-3,600 episodes (slow:
+    tests/test_pql_slow.py, 10 seeds)."""
     import mo_gymnasium as mo_gym
 
     env = mo_gym.make("deep-sea-treasure-v0")
@@ -77,8 +79,9 @@ def test_pql_defaults_find_the_deep_sea_treasure_front():
 
 
 def test_q_learning_defaults_reach_the_mountain_car_goal():
-    """docs/agents/q_learning.md: the goal within 200 problems in 10 of 10 seeds, and a greedy episode
-    reaches it (weights (1, 0) on the 12 x 20 bins; slow: tests/test_q_learning_slow.py)."""
+    """benchmarks/RESULTS.md (Mountain Car, Q-learning): the goal within 200 problems in 10 of 10 seeds,
+    and a greedy episode reaches it (weights (1, 0) on the 12 x 20 bins; slow:
+    tests/test_q_learning_slow.py)."""
     env = LinearReward(DiscretizeObservation(gym.make("MOMountainCarZeroThrottle-v0")), weight=np.array([1.0, 0.0]))
     agent = QLearning(env.observation_space, env.action_space, config=QLearningConfig(), seed=0)
     steps = np.array(agent.learn(env, 200).steps)
