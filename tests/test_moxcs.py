@@ -99,34 +99,21 @@ def test_bad_inputs():
 
 
 # ------------------------------------------------------------------------------------------- slow
-def _bench():
-    """``benchmarks/bench_moxcs.py``: 10 seeds through the benchmark harness, scored by ``evaluate``."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    import bench_moxcs
-
-    return bench_moxcs
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("env_id", ["MOMaze4-v0", "MOMaze5-v0", "MOMaze6-v0"])
-def test_moxcs_op_on_the_mazes(env_id):
-    """Issue 5: median of 10 seeds, %OP = 100 % for (0.1, 0.9) and >= 98 % over the 11 weights within
-    300/400/400 problems (gamma 0.9); on Maze4 also THV >= 0.99 THV* within 600. Prints the curves."""
-    bench = _bench()
-    budget = bench.TARGETS[env_id]
-    problems = 600 if env_id == bench.THV_TARGET[0] else budget
-    summary = bench.table(bench.run_seeds(bench.experiment(env_id, problems, 10), workers=2))
-    for row in summary["rows"]:
-        print(env_id, row)
-    at_budget = bench.at(summary, budget)
+@pytest.mark.parametrize("maze", ["4", "5", "6"])
+def test_moxcs_op_on_the_mazes(maze, tmp_path):
+    """Median of 10 seeds, %OP = 100 % for (0.1, 0.9) and >= 98 % over the 11 weights within 300/400/400
+    problems (gamma 0.9); on Maze4 also THV >= 0.99 THV* within 600. The checks of the harness'
+    experiment ``check-maze<N>-moxcs``; prints every seed's values."""
+    from mo_lcs_envs.benchmark.thesis_tasks import run_checks
+
+    name = f"check-maze{maze}-moxcs"
+    _, _, measured = run_checks(name, tmp_path, seeds=10, workers=2)
     failures = []
-    if not (at_budget["op_reporting"] == 100.0 and at_budget["op_mean"] >= 98.0):
-        failures.append(f"%OP at {budget}: {at_budget}")
-    if env_id == bench.THV_TARGET[0] and bench.at(summary, 600)["thv_ratio"] < 0.99:
-        failures.append(f"THV/THV* at 600: {bench.at(summary, 600)['thv_ratio']}")
+    for check, got in measured:
+        print(name, check.text(), "per seed:", got.values, "->", got.aggregate, got.verdict)
+        if got.verdict != "reproduced":
+            failures.append(f"{check.text()}: {got.aggregate}")
     assert not failures, failures
 
 

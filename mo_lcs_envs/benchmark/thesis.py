@@ -1,5 +1,8 @@
 """The thesis' experiments as named configs, each citing its section and figure or table.
 
+The project's acceptance checks add a few experiments of their own, and the targets every verdict is
+computed from (:mod:`mo_lcs_envs.benchmark.thesis_tasks`).
+
 ``mo-lcs experiments`` lists them; ``mo-lcs reproduce NAME`` runs one (and says which agent is missing
 when the ``agents`` package is not installed). ``thesis`` holds the thesis' own figure for the final
 table; the thesis' absolute THV values use a reference point it does not state, so its THV figures are
@@ -9,6 +12,7 @@ quoted as text and ours are best compared through ``thv_ratio`` = THV / THV*.
 from __future__ import annotations
 
 from mo_lcs_envs.benchmark.experiment import Experiment
+from mo_lcs_envs.benchmark.thesis_tasks import CHECK_EXPERIMENTS
 
 THIRTY_SEEDS = tuple(range(30))  # thesis: every curve averages 30 independent runs
 
@@ -334,3 +338,4 @@ _add(
         thesis={"steps": "one successful run reported"},
     )
 )
+EXPERIMENTS.update(CHECK_EXPERIMENTS)
