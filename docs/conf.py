@@ -32,7 +32,8 @@ extensions = [
 ]
 source_suffix = {".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "_ext", "examples", "Thumbs.db", ".DS_Store"]
+# agents/results holds the fragments of `mo-lcs results`, included in the agent pages, not pages themselves
+exclude_patterns = ["_build", "_ext", "examples", "agents/results", "Thumbs.db", ".DS_Store"]
 myst_heading_anchors = 3  # links to "page.md#a-heading" resolve, as on a code host
 myst_enable_extensions = ["colon_fence"]
 suppress_warnings = ["myst.header"]  # env docstrings start their sections at level 2 inside a page

@@ -24,6 +24,7 @@ from mo_lcs_envs.benchmark.commands import (
     cmd_list,
     cmd_render,
     cmd_reproduce,
+    cmd_results,
     cmd_score,
 )
 
@@ -33,7 +34,7 @@ USAGE_ERROR = 2
 RUN_ERROR = 1  # the run could not go on: the agent raised, or the disk is full
 DESCRIPTION = (
     "The mo-lcs command: list the envs, benchmark an agent, score a trained one, render a rollout, "
-    "reproduce the thesis."
+    "reproduce the thesis and write its results page."
 )
 
 
@@ -64,6 +65,19 @@ def _weights(text: str) -> tuple[tuple[float, ...], ...]:
         raise argparse.ArgumentTypeError(
             f"weights are rows of numbers like '0.1,0.9;0.5,0.5', got {text!r}"
         ) from None
+
+
+def _limit(text: str) -> tuple[str, int, int]:
+    """``"ch5-jumpblock-*:1:100"`` -> ("ch5-jumpblock-*", 1, 100)."""
+    pattern, _, rest = text.rpartition(":")
+    pattern, _, seeds = pattern.rpartition(":")
+    try:
+        values = (int(seeds), int(rest))
+    except ValueError:
+        values = (0, 0)
+    if not pattern or min(values) < 1:
+        raise argparse.ArgumentTypeError(f"expected PATTERN:SEEDS:PROBLEMS, positive counts, got {text!r}")
+    return pattern, *values
 
 
 class _Parser(argparse.ArgumentParser):
@@ -127,16 +141,55 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("experiments", help="the thesis' experiments, with their citations")
 
-    reproduce = sub.add_parser("reproduce", help="run one of the thesis' experiments")
-    reproduce.add_argument("name")
-    reproduce.add_argument("--out", default=None, help="output folder (default: runs/NAME)")
+    reproduce = sub.add_parser("reproduce", help="run one of the thesis' experiments, or all of them (--all)")
+    reproduce.add_argument("name", nargs="?", default=None, help="an experiment of `mo-lcs experiments`")
     reproduce.add_argument(
-        "--seeds", type=_positive_int, default=None, help="fewer seeds than the thesis' 30"
+        "--all", action="store_true", help="run every experiment, one after the other, into --out/NAME"
+    )
+    reproduce.add_argument(
+        "--out", default=None, help="output folder (default: runs/NAME; with --all: runs, one folder each)"
+    )
+    reproduce.add_argument(
+        "--seeds",
+        type=_positive_int,
+        default=None,
+        help="seeds 0 .. K-1 (default: the experiment's, the thesis' 30; with --all: 3)",
+    )
+    reproduce.add_argument(
+        "--max-problems",
+        type=_positive_int,
+        default=None,
+        help="with --all: at most this many learning problems per experiment (default: each one's own)",
+    )
+    reproduce.add_argument(
+        "--limit",
+        type=_limit,
+        action="append",
+        default=None,
+        metavar="PATTERN:SEEDS:PROBLEMS",
+        help="with --all: the experiments matching the shell PATTERN at fewer seeds and problems "
+        "(repeatable; the first match wins), e.g. 'ch5-jumpblock-*:1:100'",
+    )
+    reproduce.add_argument(
+        "--page", default=None, help="with --all: then write the results page here (as `mo-lcs results`)"
     )
     reproduce.add_argument("--backend", choices=("local", "ray"), default="local")
     reproduce.add_argument("--workers", type=_positive_int, default=None)
     _threads_argument(reproduce)
     reproduce.add_argument("--no-progress", action="store_true")
+
+    results = sub.add_parser(
+        "results", help="write the results page and the agents' fragments from `reproduce --all` runs"
+    )
+    results.add_argument("runs", help="the --out folder of `mo-lcs reproduce --all`")
+    results.add_argument(
+        "--out", default="docs/results.md", help="the page to write (default: docs/results.md)"
+    )
+    results.add_argument(
+        "--agents-dir",
+        default=None,
+        help="the folder of the per-agent fragments (default: agents/results beside --out)",
+    )
     return parser
 
 
@@ -191,6 +244,8 @@ def _main(args) -> int:
             cmd_render(args)
         elif args.command == "experiments":
             cmd_experiments()
+        elif args.command == "results":
+            cmd_results(args)
         else:
             cmd_reproduce(args)
     except KeyboardInterrupt as interrupt:

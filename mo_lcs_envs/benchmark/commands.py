@@ -1,6 +1,6 @@
 """What each ``mo-lcs`` command does (:mod:`mo_lcs_envs.benchmark.cli` parses the command line and
 reports errors): list the envs, benchmark an agent, score a trained one, render a rollout, reproduce
-the thesis."""
+the thesis and write its results page."""
 
 from __future__ import annotations
 
@@ -197,26 +197,95 @@ def cmd_experiments() -> None:
 
     width = max(len(n) for n in EXPERIMENTS)
     for name, experiment in EXPERIMENTS.items():
-        ready = (
-            "" if agents_registry.is_available(experiment.agent) else f"  [needs agent {experiment.agent!r}]"
-        )
+        try:
+            agents_registry.check_agent(experiment.agent)
+            ready = ""
+        except agents_registry.UnknownAgent:
+            ready = f"  [needs agent {experiment.agent!r}]"
         print(f"{name:<{width}}  {experiment.cite}{ready}")
 
 
-def cmd_reproduce(args) -> None:
+def _check_available(name: str, agent: str) -> None:
+    """A ``UsageError`` if the agent of experiment ``name`` cannot be built in this installation."""
     from mo_lcs_envs.benchmark import agents_registry
+
+    try:
+        agents_registry.check_agent(agent)
+    except agents_registry.UnknownAgent as error:
+        raise UsageError(
+            f"experiment {name!r} needs agent {agent!r}, which is not available yet: {error}"
+        ) from None
+
+
+def cmd_reproduce(args) -> None:
     from mo_lcs_envs.benchmark.thesis import EXPERIMENTS
 
+    if args.all:
+        if args.name:
+            raise UsageError("give an experiment NAME or --all, not both")
+        _reproduce_all(args)
+        return
+    if not args.name:
+        raise UsageError("give an experiment NAME (`mo-lcs experiments` lists them) or --all")
+    if args.max_problems is not None or args.limit or args.page:
+        raise UsageError(
+            "--max-problems, --limit and --page are for --all (one experiment runs at its own budget)"
+        )
     if args.name not in EXPERIMENTS:
         raise UsageError(f"unknown experiment {args.name!r}; `mo-lcs experiments` lists them")
     experiment = EXPERIMENTS[args.name]
-    if not agents_registry.is_available(experiment.agent):
-        raise UsageError(
-            f"experiment {args.name!r} needs agent {experiment.agent!r}, which is not available yet "
-            "(it lands with its own issue)"
-        )
+    _check_available(args.name, experiment.agent)
     if args.seeds:
         experiment = experiment.with_seeds(range(args.seeds))
     print(f"{args.name}: {experiment.cite}")
     out = args.out or f"runs/{args.name}"
     _run(experiment, out, args.backend, args.workers, not args.no_progress, args.threads)
+
+
+def _reproduce_all(args) -> None:
+    """Every experiment, one after the other, into ``--out``/NAME, then the results page if ``--page``."""
+    from mo_lcs_envs.benchmark import report, results, runner
+    from mo_lcs_envs.benchmark.thesis import EXPERIMENTS
+
+    names = []
+    for name, experiment in EXPERIMENTS.items():
+        try:
+            _check_available(name, experiment.agent)
+            names.append(name)
+        except UsageError as error:  # the others run; the page says it did not
+            print(f"skipped: {error}")
+    out = Path(args.out or "runs")
+    seeds = args.seeds or results.ALL_SEEDS
+
+    def run(experiment, folder):
+        summary = runner.run(
+            experiment, folder, backend=args.backend, workers=args.workers, progress=not args.no_progress,
+            threads=args.threads or None,
+        )  # fmt: skip
+        print(report.format_table(summary))
+
+    start = time.perf_counter()
+    plan = results.run_all(
+        out, seeds=seeds, max_problems=args.max_problems, limits=args.limit or (), names=names, run=run
+    )
+    failed = [n for n, e in plan["experiments"].items() if e["status"] != "done"]
+    print(f"\n{len(plan['experiments']) - len(failed)} experiment(s) done, {len(failed)} failed, in "
+          f"{time.perf_counter() - start:.0f} s; results in {out}")  # fmt: skip
+    if args.page:
+        for path in results.write_pages(out, args.page):
+            print(f"  {path}")
+
+
+def cmd_results(args) -> None:
+    from mo_lcs_envs.benchmark import results
+
+    if not Path(args.runs).is_dir():
+        raise UsageError(
+            f"{args.runs} is not a folder of runs (`mo-lcs reproduce --all --out DIR` makes one)"
+        )
+    try:
+        written = results.write_pages(args.runs, args.out, args.agents_dir)
+    except OSError as error:
+        raise UsageError(f"cannot write {args.out}: {error.strerror or error}") from None
+    for path in written:
+        print(f"wrote {path}")
