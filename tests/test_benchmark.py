@@ -692,6 +692,17 @@ def test_a_run_removes_the_temporaries_a_killed_write_left_and_only_those(finish
     assert [p for p in kept if not p.exists()] == []
 
 
+# `mo-lcs ARGS` with Ctrl-C handled as in a terminal: a process started in the background of a shell
+# without job control (as a CI runner may start the suite) inherits SIGINT ignored, and Python keeps an
+# ignored SIGINT ignored, so the run would never see the test's Ctrl-C.
+WITH_CTRL_C = (
+    "import runpy, signal, sys\n"
+    "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+    "sys.argv = ['mo-lcs', *sys.argv[1:]]\n"
+    "runpy.run_module('mo_lcs_envs.benchmark.cli', run_name='__main__', alter_sys=True)\n"
+)
+
+
 @pytest.mark.skipif(os.name != "posix", reason="process groups")
 def test_ctrl_c_while_a_worker_writes_the_video_leaves_no_temporary_and_no_noise(tmp_path):
     """The video's writer is held mid-write (``harness_agents.VideoHeld``: its temporary has bytes in it)
@@ -713,7 +724,7 @@ def test_ctrl_c_while_a_worker_writes_the_video_leaves_no_temporary_and_no_noise
         args += ["--seeds", "2", "--workers", "2", "--no-progress", "--out", str(out)]
         environ = {**os.environ, "PYTHONPATH": str(TESTS), "MO_LCS_TEST_SOCKET": str(folder / "socket")}
         process = subprocess.Popen(
-            [sys.executable, "-m", "mo_lcs_envs.benchmark.cli", *args],
+            [sys.executable, "-c", WITH_CTRL_C, *args],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
