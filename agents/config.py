@@ -154,7 +154,6 @@ class _Replace:
         return dataclasses.replace(self, **changes)  # type: ignore[type-var]
 
 
-
 # ------------------------------------------------------------------------------------------ classifier systems
 @dataclass(frozen=True)
 class _ClassifierFields(_Replace):
@@ -233,6 +232,25 @@ class _ClassifierFields(_Replace):
     those steps)."""
 
 
+@dataclass(frozen=True)
+class _TraceFields(_ClassifierFields):
+    """The fields XCS and MOXCS add to :class:`_ClassifierFields`: what an explore problem learns from."""
+
+    trace_lambda: float = 0.0
+    """(`lambda` of Sutton & Barto 2018, ch 12; no thesis symbol) 0: every action set learns at the next
+    step from the one-step target `r + gamma PA(a*)` (eq 2.21, 4.2), the canonical XCS. In (0, 1]: an
+    explore problem learns at its end, each action set from the lambda-return `G_t = r_t + gamma ((1 -
+    lambda) PA(a*)(s_t+1) + lambda G_t+1)` (1: the Monte-Carlo return), which the values of aliased
+    successor states mix less (:mod:`agents.lcs.traces`)."""
+    trace_cut: bool = False
+    """(no thesis symbol) With `trace_lambda > 0`, cut a weight's return after an action that is not its
+    greedy one (Watkins' Q(lambda)): the return then bootstraps from `PA(a*)` there."""
+
+
+def _trace_rules(c: Any) -> list[tuple[str, bool]]:
+    return [("trace_lambda", real_field(c.trace_lambda, 0.0, 1.0))]
+
+
 _COINRUN = {"theta_ga": 2000, "gamma": 0.9, "p_hash": 0.18, "mu": 0.04, "p_explore": 0.5, "alpha": 0.1,
             "nu": 5.0, "beta": 0.2, "theta_del": 200, "delta": 0.1, "theta_sub": 20, "chi": 0.8,
             "selection": "roulette", "child_initial": "crossover"}  # fmt: skip
@@ -249,15 +267,14 @@ thesis names no neighbourhood: T = 2, each weight and its nearest, as for Mounta
 neighbour update of §4.2.1 is on, as in every MOXCS preset."""
 
 
-
 @dataclass(frozen=True)
-class XCSConfig(_ClassifierFields):
+class XCSConfig(_TraceFields):
     """Parameters of :class:`agents.XCS` (Butz & Wilson 2001; thesis §2.6.4): the fields of
     :class:`_ClassifierFields`, with its defaults."""
 
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=False)  # one objective: MOXCSConfig takes tuples
-        first_failure(self, _classifier_rules(self, "selection"))
+        first_failure(self, [*_classifier_rules(self, "selection"), *_trace_rules(self)])
 
     @classmethod
     def literature_maze(cls) -> XCSConfig:
@@ -316,7 +333,7 @@ class XCSConfig(_ClassifierFields):
 
 
 @dataclass(frozen=True)
-class MOXCSConfig(_ClassifierFields):
+class MOXCSConfig(_TraceFields):
     """Parameters of :class:`agents.MOXCS` (thesis chapter 4, §4.2.1-4.2.2): the fields of
     :class:`_ClassifierFields` and the decomposition's."""
 
@@ -359,7 +376,7 @@ class MOXCSConfig(_ClassifierFields):
 
     def __post_init__(self) -> None:
         _check_initial_values(self, per_objective=True)
-        first_failure(self, _classifier_rules(self, "selection"))
+        first_failure(self, [*_classifier_rules(self, "selection"), *_trace_rules(self)])
         first_failure(self, [("n_weights", integer_field(self, "n_weights", 1))])
         if self.scalarisation not in SCALARISATIONS:
             raise ValueError(

@@ -20,7 +20,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from agents.lcs import backend, classifiers, ga, kernels, steps
+from agents.lcs import backend, classifiers, ga, kernels, steps, traces
 from agents.lcs.conditions import Interval, Ternary
 from agents.lcs.population import Population
 from agents.lcs.records import Objectives, Previous, Situation, UniformStream, params
@@ -180,15 +180,17 @@ class ClassifierSystem:
         if self.prm.do_action_set_subsumption:
             self.action_set_subsumption(idx)
 
-    def learn_set(self, learner: Previous, targets: np.ndarray) -> None:
+    def learn_set(self, learner: Previous, targets: np.ndarray, t: int | None = None) -> None:
         """One explore step's learning on the action set of ``learner`` (its members still holding their
-        uids): UPDATE SET towards ``targets``, action-set subsumption if enabled, RUN GA; one call."""
+        uids): UPDATE SET towards ``targets``, action-set subsumption if enabled, RUN GA; one call. ``t``
+        is the time the GA stamps (default: now)."""
         self.pop.ensure_room(2 * self.n_weights + 2)
         rep, prm, obj = self._plain
         self.draws.ready()
         backend.pick(steps.learn_set_from_python)(
-            self.pop.plain, rep, prm, self.draws.plain, obj, tuple(learner), targets, self.t
-        )
+            self.pop.plain, rep, prm, self.draws.plain, obj, tuple(learner), targets,
+            self.t if t is None else t,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------------------ subsumption
     def could_subsume(self, slot: int) -> bool:
@@ -245,7 +247,10 @@ class ClassifierSystem:
         weight ``weight``, no learning). Returns the steps taken and the discounted return vector.
 
         Everything between two env steps is :meth:`decide`; the last action set of an explore problem
-        learns from the final reward in :meth:`learn_last`."""
+        learns from the final reward in :meth:`learn_last`. With ``trace_lambda > 0`` an explore problem
+        learns from lambda-returns at its end instead (:mod:`agents.lcs.traces`)."""
+        if explore and getattr(self.cfg, "trace_lambda", 0.0) > 0.0:
+            return traces.run_traced_problem(self, env, weight, seed)
         self.begin_problem()
         gamma = self.prm.gamma
         obs, _ = env.reset(seed=seed)
