@@ -328,8 +328,9 @@ For each experiment of `mo-lcs experiments`: the thesis section and figure or ta
 seeds and learning budget it ran with, the median and inter-quartile range over seeds of its headline
 metric, the thesis' figure, and the verdict against the target computed from it: **reproduced** (the
 threshold is met, or the figure matched within its tolerance), **beaten** (better than the figure by
-more than the tolerance) or **missed**. The thesis' absolute THV values use a reference point it does
-not state, so they are not targets. %OP and the shares are fractions (1 = 100 %).
+more than the tolerance) or **missed**. "No thesis figure" marks an experiment with no number of the
+thesis encoded as its target: its figures are curves, or tables not read into one yet, and the thesis'
+absolute THV values use a reference point it does not state. %OP and the shares are fractions (1 = 100 %).
 """
 
 
