@@ -192,7 +192,7 @@ def check_agent(name: str) -> None:
         if entry.target is not None and not is_available(name):
             raise UnknownAgent(
                 f"agent {name!r} is not available yet: {entry.target.replace(':', '.')} does not exist in this "
-                "installation (it lands with its own issue)"
+                "installation (reinstall mo-lcs-envs, which ships the agents package)"
             )
         return
     if ":" not in name:
