@@ -24,13 +24,21 @@ def check_action(action: Any, space: spaces.Space, names: Sequence[str] = (), wh
     n = int(space.n)
     if isinstance(action, np.integer) and 0 <= action < n:  # what argmax returns: the common case
         return int(action)
-    if isinstance(action, (bool, np.bool_)) or not space.contains(action):
+    if isinstance(action, (bool, np.bool_)) or not _contains(space, action):
         named = f" ({', '.join(names)})" if names else ""
         raise InvalidAction(
             f"action {action!r} of type {type(action).__name__}{' for ' + who if who else ''} is not in "
             f"{space}: pass an integer in [0, {n}){named}"
         )
     return int(action)
+
+
+def _contains(space: spaces.Discrete, action: Any) -> bool:
+    # gymnasium 1.1 casts a Python int to int64 inside contains(): an OverflowError past its range
+    try:
+        return bool(space.contains(action))
+    except OverflowError:
+        return False
 
 
 def check_cell(cell: Any, shape: tuple[int, int], name: str, what: str = "map") -> tuple[int, int]:
