@@ -47,6 +47,15 @@ def space_spec(space: Any) -> dict[str, Any]:
 
 
 def space_from_spec(spec: dict[str, Any]) -> Any:
+    """The space ``spec`` describes; a bad description is a ``ValueError`` (older gymnasium releases
+    check a space's arguments with ``assert``, which is turned into one here)."""
+    try:
+        return _space(spec)
+    except AssertionError as error:
+        raise ValueError(f"the saved space {spec!r} is not a valid space: {error}") from None
+
+
+def _space(spec: dict[str, Any]) -> Any:
     kind = spec["type"]
     if kind == "MultiBinary":
         return spaces.MultiBinary(spec["n"])
