@@ -110,4 +110,7 @@ def test_morl_baselines_adapters_in_their_venv(morl_venv, clone):
         timeout=3600,
     )
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-    assert " passed" in result.stdout and " skipped" not in result.stdout, result.stdout[-2000:]
+    # every test that needs morl-baselines ran; the one skipped is the check of the error without it
+    skips = [line for line in result.stdout.splitlines() if line.startswith("SKIPPED")]
+    assert " passed" in result.stdout, result.stdout[-2000:]
+    assert len(skips) == 1 and skips[0].endswith(": morl-baselines is installed"), result.stdout[-2000:]
