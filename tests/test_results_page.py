@@ -76,3 +76,13 @@ def test_reproduce_refuses_mixed_requests(capsys):
     assert exit_.value.code == 2
     assert main(["reproduce"]) == 2
     capsys.readouterr()
+
+
+def test_a_threshold_crossed_the_better_way_beats_the_figure():
+    from mo_lcs_envs.benchmark.targets import BEATEN, MISSED, REPRODUCED, Target
+
+    below = Target("op", "<", 1.0, better="higher")  # the thesis: "fluctuates below 100 %"
+    assert [below.verdict(v) for v in (0.8, 1.0)] == [REPRODUCED, BEATEN]
+    two = Target("cardinality", "==", 2.0, better="higher")  # the thesis: two of three treasures found
+    assert [two.verdict(v) for v in (1.0, 2.0, 3.0)] == [MISSED, REPRODUCED, BEATEN]
+    assert Target("op", "<", 1.0).verdict(1.0) == MISSED  # without a direction a miss stays a miss

@@ -41,7 +41,8 @@ class Target:
 
     ``at``: the checkpoint (problems, or steps) the metric is read at; ``None`` the last one; ``"best"``
     the checkpoint whose aggregate is best (``better`` says which way). ``op`` is a threshold (``>=``,
-    ``<=``, ``<``, ``>``, ``==``: reproduced or missed) or ``"~"``, a figure to match within the relative
+    ``<=``, ``<``, ``>``, ``==``: reproduced or missed, or beaten when ``better`` says the miss lies on
+    the better side) or ``"~"``, a figure to match within the relative
     ``tolerance``: better than that by more (``better="higher"`` or ``"lower"``) is beaten.
     ``source`` says whose figure it is (``"thesis"`` or ``"project"``); ``note`` what the page adds.
     """
@@ -94,7 +95,13 @@ class Target:
             ">": ours > self.value,
             "==": math.isclose(ours, self.value, rel_tol=1e-9, abs_tol=1e-12),
         }[self.op]
-        return REPRODUCED if met else MISSED
+        if met:
+            return REPRODUCED
+        # a threshold the thesis' figure stays on the worse side of ("fluctuates below 100 %", "130
+        # never found"): crossing it the ``better`` way beats the figure
+        if (self.better == "higher" and ours >= self.value) or (self.better == "lower" and ours <= self.value):
+            return BEATEN
+        return MISSED
 
 
 @dataclass(frozen=True)

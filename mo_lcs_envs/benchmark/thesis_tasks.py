@@ -25,7 +25,7 @@ from mo_lcs_envs.benchmark.targets import Measured, Target, measure
 TARGETS: dict[str, Target] = {
     # §3.4, Figs 3.5-3.7: MO-XCS's %OP "fluctuates below 100 %" on every maze, for every combination
     **{
-        f"ch3-maze{maze}-pareto-xcs-{selection}-{distance}": Target("op", "<", 1.0)
+        f"ch3-maze{maze}-pareto-xcs-{selection}-{distance}": Target("op", "<", 1.0, better="higher")
         for maze in ("4", "5", "6")
         for selection in ("a1", "a2")
         for distance in ("single", "complete", "core", "jaccard")
@@ -39,11 +39,11 @@ TARGETS: dict[str, Target] = {
     "ch4-dst-moxcs": Target("op", ">=", 1.0, at=50),
     "ch4-dst-pql": Target("op", ">=", 1.0, at=100),
     "ch4-dstc-xcs": Target("cardinality", "==", 1.0),
-    "ch4-trifinal-moxcs": Target("cardinality", "==", 2.0),
+    "ch4-trifinal-moxcs": Target("cardinality", "==", 2.0, better="higher"),
     "ch4-multimaze-moxcs": Target(
         "op", ">=", 1.0, at=100, note="the thesis: after 80 problems; 100 is the first checkpoint after it"
     ),
-    "ch4-multimaze-connection-moxcs": Target("op", "<", 1.0),
+    "ch4-multimaze-connection-moxcs": Target("op", "<", 1.0, better="higher"),
     # §6.5, Table 6.3: the best average steps to the goal over the learning curve; within 10 % of it is
     # taken as reproduced
     "ch6-mountaincar-xcs": Target("steps", "~", 244.0, at="best", over="mean", tolerance=0.1, better="lower"),
