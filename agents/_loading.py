@@ -41,7 +41,9 @@ def array(
     value = arrays[name]
     if value.dtype.kind not in KINDS[kind]:
         raise FileError(f"saved field {name!r} has dtype {value.dtype}, expected {kind}")
-    if value.ndim != len(shape) or any(e is not None and e != s for e, s in zip(shape, value.shape, strict=True)):
+    if value.ndim != len(shape) or any(
+        e is not None and e != s for e, s in zip(shape, value.shape, strict=True)
+    ):
         want = tuple("*" if e is None else e for e in shape)
         raise FileError(f"saved field {name!r} has shape {value.shape}, expected {want}")
     if value.size == 0:
@@ -70,7 +72,9 @@ def number(meta: Mapping[str, Any], name: str, low: int, high: int | None = None
     except TypeError:
         raise FileError(f"saved value {name!r} must be an int, got {value!r}") from None
     if n < low or (high is not None and n > high):
-        raise FileError(f"saved value {name!r} is {n}, outside [{low}, {high if high is not None else 'inf'}]")
+        raise FileError(
+            f"saved value {name!r} is {n}, outside [{low}, {high if high is not None else 'inf'}]"
+        )
     return n
 
 

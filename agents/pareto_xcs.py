@@ -212,7 +212,9 @@ class ParetoXCS(VectorLCSAgent):
         m = owner.size
         set_uid = loading.array(arrays, "set_uid", "int", (None,))
         s = set_uid.size
-        loading.require(bool(np.isin(set_uid, owner).all()), "saved field 'set_uid' names a classifier without a history")
+        loading.require(
+            bool(np.isin(set_uid, owner).all()), "saved field 'set_uid' names a classifier without a history"
+        )
         size = loading.array(arrays, "set_size", "int", (s,), low=1)
         loading.array(arrays, "set_err", "float", (s,), low=0.0)
         loading.array(arrays, "set_cnt", "int", (s,), low=0)
@@ -222,7 +224,9 @@ class ParetoXCS(VectorLCSAgent):
             counts[u] += 1
         limit = self.config.history_size
         if limit is not None:
-            loading.require(max(counts.values(), default=0) <= limit, f"a saved history holds more than {limit} sets")
+            loading.require(
+                max(counts.values(), default=0) <= limit, f"a saved history holds more than {limit} sets"
+            )
         best = loading.array(arrays, "best", "int", (m,), low=-1)
         held = np.array([counts[int(u)] for u in owner.tolist()], dtype=np.int64)
         loading.require(bool((best < held).all()), "saved field 'best' points past a classifier's history")

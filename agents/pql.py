@@ -329,7 +329,12 @@ class ParetoQLearning(TabularAgent):
 
     def _save_tables(self) -> dict[str, np.ndarray]:
         n = self.n_states
-        return {"counts": self.counts[:n], "rmean": self.rmean[:n], "nd": self.nd[:n], "nd_len": self.nd_len[:n]}
+        return {
+            "counts": self.counts[:n],
+            "rmean": self.rmean[:n],
+            "nd": self.nd[:n],
+            "nd_len": self.nd_len[:n],
+        }
 
     def _load_tables(self, meta: dict[str, Any], arrays: dict[str, np.ndarray], n: int) -> None:
         a, d = self.n_actions, self.reward_dim

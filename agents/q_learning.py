@@ -47,7 +47,9 @@ class QLearning(TabularAgent):
     def __init__(self, observation_space: Any, action_space: Any, *, config: QLearningConfig | None = None,
                  seed: int | None = None) -> None:  # fmt: skip
         super().__init__(observation_space, action_space, config, seed)
-        self._weights = None if self.config.weights is None else np.asarray(self.config.weights, dtype=np.float64)
+        self._weights = (
+            None if self.config.weights is None else np.asarray(self.config.weights, dtype=np.float64)
+        )
         self.q = np.full((_INITIAL_STATES, self.n_actions), float(self.config.q_init))
 
     def _state(self, obs: Any) -> int:
@@ -104,7 +106,9 @@ class QLearning(TabularAgent):
     @classmethod
     def _rebuild(cls, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> QLearning:
         observation_space, action_space = cls._spaces(meta)
-        return cls(observation_space, action_space, config=QLearningConfig(**meta["config"]), seed=meta["seed"])
+        return cls(
+            observation_space, action_space, config=QLearningConfig(**meta["config"]), seed=meta["seed"]
+        )
 
     def _save_tables(self) -> dict[str, np.ndarray]:
         return {"q": self.q[: self.n_states]}

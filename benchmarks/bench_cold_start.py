@@ -21,7 +21,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -119,7 +118,9 @@ def main() -> None:
             verdict = "PASS" if cold["first_learn"] <= TARGET else "MISS"
             print(f"{name:16s} {mode:10s} {cold['first_learn']:16.1f} s {compiled:>15s} "
                   f"{warm['first_learn']:16.1f} s  {verdict}", flush=True)  # fmt: skip
-    print(f"slowest cold start: {worst:.1f} s (target {TARGET:.0f} s): {'PASS' if worst <= TARGET else 'MISS'}")
+    print(
+        f"slowest cold start: {worst:.1f} s (target {TARGET:.0f} s): {'PASS' if worst <= TARGET else 'MISS'}"
+    )
     shutil.rmtree(work, ignore_errors=True)
 
 

@@ -138,7 +138,10 @@ def main() -> None:
             if name != "xcsf":
                 print(f"ratio {name} / xcsf: {ours / best['xcsf']:.2f}x")
     for label, _ in trees:
-        numpy_rate, numba_rate = best.get(f"agents.XCS (numpy){label}"), best.get(f"agents.XCS (numba){label}")
+        numpy_rate, numba_rate = (
+            best.get(f"agents.XCS (numpy){label}"),
+            best.get(f"agents.XCS (numba){label}"),
+        )
         if numpy_rate and numba_rate:
             print(f"ratio numpy / numba path{label}: {numpy_rate / numba_rate:.2f}x")
 

@@ -21,7 +21,7 @@ import mo_lcs_envs  # noqa: E402  (the version, and the registry the pages read)
 project = "mo-lcs-envs"
 author = "mo-lcs-envs developers"
 release = version = mo_lcs_envs.__version__
-copyright = "mo-lcs-envs developers"  # noqa: A001  (Sphinx's name)
+copyright = "mo-lcs-envs developers"
 
 extensions = [
     "myst_parser",

@@ -611,14 +611,14 @@ def rollout_frames(row: EnvRow) -> list[np.ndarray]:
         return _coinrun_rollout(row.id)
     env = gym.make(row.id, render_mode="rgb_array")
     try:
-        obs, info = env.reset(seed=RENDER_SEED)
+        obs, _ = env.reset(seed=RENDER_SEED)
         if row.family == "mountain_car":
             actions, every = _energy_pumping(env, obs), 6
         else:  # from the open cell farthest from its best final cell: the longest of those walks
             grid = env.unwrapped
             walks = {cell: _shortest_to_best(grid, cell) for cell in grid.open_cells}
             start = max(walks, key=lambda cell: (len(walks[cell]), cell))
-            obs, info = env.reset(seed=RENDER_SEED, options={"start": start})
+            obs, _ = env.reset(seed=RENDER_SEED, options={"start": start})
             actions, every = walks[start], 1
         frames = [env.render()]
         for k, action in enumerate(actions, start=1):

@@ -32,7 +32,9 @@ def test_pareto_xcs_defaults_learn_maze4():
     """benchmarks/RESULTS.md (Mazes, ParetoXCS): THV / THV* 0.989 (median of 10 seeds) at 200 problems,
     1.000 from 600 (slow: tests/test_pareto_xcs_slow.py)."""
     env = gym.make("MOMaze4-v0")
-    agent = ParetoXCS(env.observation_space, env.action_space, reward_dim=2, config=ParetoXCSConfig(gamma=0.9), seed=1)
+    agent = ParetoXCS(
+        env.observation_space, env.action_space, reward_dim=2, config=ParetoXCSConfig(gamma=0.9), seed=1
+    )
     agent.learn(env, 200)
     result = evaluate(agent, env, gamma=0.9)
     assert result["thv_ratio"] >= 0.99 and result["op_per_weight"][1] == 1.0, result
@@ -82,12 +84,14 @@ def test_q_learning_defaults_reach_the_mountain_car_goal():
     """benchmarks/RESULTS.md (Mountain Car, Q-learning): the goal within 200 problems in 10 of 10 seeds,
     and a greedy episode reaches it (weights (1, 0) on the 12 x 20 bins; slow:
     tests/test_q_learning_slow.py)."""
-    env = LinearReward(DiscretizeObservation(gym.make("MOMountainCarZeroThrottle-v0")), weight=np.array([1.0, 0.0]))
+    env = LinearReward(
+        DiscretizeObservation(gym.make("MOMountainCarZeroThrottle-v0")), weight=np.array([1.0, 0.0])
+    )
     agent = QLearning(env.observation_space, env.action_space, config=QLearningConfig(), seed=0)
     steps = np.array(agent.learn(env, 200).steps)
     assert (steps < 1000).any()
     obs, _ = env.reset(seed=10_000)
-    for n in range(1, 1001):
+    for n in range(1, 1001):  # noqa: B007 - the assert below names the last step
         obs, _, terminated, truncated, _ = env.step(agent.act(obs))
         if terminated or truncated:
             break

@@ -50,7 +50,9 @@ def _distributions(python: Path) -> dict[str, Version]:
 
 def _assert_nothing_downgraded_or_removed(before: dict[str, Version], after: dict[str, Version]) -> None:
     removed = sorted(set(before) - set(after))
-    downgraded = {name: (str(v), str(after[name])) for name, v in before.items() if name in after and after[name] < v}
+    downgraded = {
+        name: (str(v), str(after[name])) for name, v in before.items() if name in after and after[name] < v
+    }
     assert not removed, f"installing the project removed {removed}"
     assert not downgraded, f"installing the project downgraded {downgraded}"
 
@@ -102,7 +104,17 @@ def test_morl_baselines_adapters_in_their_venv(morl_venv, clone):
     env = {**os.environ, "WANDB_MODE": "disabled", "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy"}
     # From tests/, so that the installed package is imported, not the clone's source tree.
     result = subprocess.run(
-        [str(python), "-m", "pytest", "-q", "-p", "no:cacheprovider", "-c", "../pyproject.toml", "test_adapters.py"],
+        [
+            str(python),
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "-c",
+            "../pyproject.toml",
+            "test_adapters.py",
+        ],
         capture_output=True,
         text=True,
         cwd=clone / "tests",

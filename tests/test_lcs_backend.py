@@ -114,7 +114,7 @@ class FakeHelper:
         import tempfile
 
         self.code = None
-        self.log = tempfile.TemporaryFile()
+        self.log = tempfile.TemporaryFile()  # noqa: SIM115 - read and closed like the real helper's log
         self.polls = 0
 
     def finish(self, code: int, message: bytes = b"") -> None:
@@ -228,7 +228,13 @@ def test_every_agent_reports_the_one_backend_name():
     xcs_env = LinearReward(env, weight=np.array([0.5, 0.5]))
     built = [
         XCS(xcs_env.observation_space, xcs_env.action_space, config=XCSConfig(n=100), seed=0),
-        MOXCS(env.observation_space, env.action_space, reward_dim=2, config=MOXCSConfig(n=100, n_weights=1, n_neighbours=1), seed=0),
+        MOXCS(
+            env.observation_space,
+            env.action_space,
+            reward_dim=2,
+            config=MOXCSConfig(n=100, n_weights=1, n_neighbours=1),
+            seed=0,
+        ),
         ParetoQLearning(env.observation_space, env.action_space, reward_dim=2, seed=0),
         QLearning(xcs_env.observation_space, xcs_env.action_space, seed=0),
     ]
@@ -261,7 +267,9 @@ def test_an_edited_primitive_is_compiled_again_not_served_from_the_cache(tmp_pat
     ``classifiers.py``) loads from the cache on a second run, and an edit to the primitive it calls (in
     ``kernels.py``) is compiled and shows on the next."""
     source = tmp_path / "src"
-    shutil.copytree(Path(agents.__file__).parent, source / "agents", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(
+        Path(agents.__file__).parent, source / "agents", ignore=shutil.ignore_patterns("__pycache__")
+    )
     env = {k: v for k, v in os.environ.items() if k != backend.ENV_VAR}
     env.update(PYTHONPATH=str(source), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
 

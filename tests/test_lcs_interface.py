@@ -178,11 +178,24 @@ def test_every_config_field_is_documented_once_with_its_symbol_first(cls):
     (or says it has none); a subclass that redeclares a field only to change its default may add why."""
     classes = field_docstrings()
     for field in dataclasses.fields(cls):
-        docs = [classes[k.__name__][field.name] for k in cls.__mro__ if field.name in classes.get(k.__name__, {})]
+        docs = [
+            classes[k.__name__][field.name] for k in cls.__mro__ if field.name in classes.get(k.__name__, {})
+        ]
         meaning = docs[-1]
         assert meaning, f"{cls.__name__}.{field.name} has no docstring"
         assert meaning.startswith(("`", "(")), f"{cls.__name__}.{field.name}: the symbol comes first"
-    for name in ("n", "beta", "gamma", "theta_ga", "p_hash", "epsilon_0", "theta_del", "theta_sub", "chi", "mu"):
+    for name in (
+        "n",
+        "beta",
+        "gamma",
+        "theta_ga",
+        "p_hash",
+        "epsilon_0",
+        "theta_del",
+        "theta_sub",
+        "chi",
+        "mu",
+    ):
         if name in {f.name for f in dataclasses.fields(cls)}:
             assert classes["_ClassifierFields"][name].startswith("`"), name
     presets = [m for m in vars(cls) if m.startswith("thesis_")]

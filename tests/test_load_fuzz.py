@@ -70,7 +70,12 @@ def _saved(name: str, folder: Path) -> Saved:
     else:
         env_id = "MODeepSeaTreasure-v0" if name == "MOXCS-interval" else "MOMaze4-v0"
         env = gym.make(env_id, **({"obs_mode": "position"} if name == "ParetoQLearning" else {}))
-        cls = {"MOXCS": MOXCS, "MOXCS-interval": MOXCS, "ParetoXCS": ParetoXCS, "ParetoQLearning": ParetoQLearning}[name]
+        cls = {
+            "MOXCS": MOXCS,
+            "MOXCS-interval": MOXCS,
+            "ParetoXCS": ParetoXCS,
+            "ParetoQLearning": ParetoQLearning,
+        }[name]
         kwargs = {"reward_dim": 2}
         if cls is MOXCS:
             kwargs["config"] = MOXCSConfig(n=600, n_weights=3, n_neighbours=2)
@@ -117,11 +122,17 @@ def _mutate_array(value: np.ndarray, kind: str, draw: Any) -> np.ndarray | None:
             flat[index] = draw(st.sampled_from(INTS))
         return out
     if kind == "shape":
-        change = draw(st.sampled_from(("drop-row", "add-row", "flatten", "scalar", "add-axis", "drop-column")))
+        change = draw(
+            st.sampled_from(("drop-row", "add-row", "flatten", "scalar", "add-axis", "drop-column"))
+        )
         if change == "drop-row":
             return value[:-1]
         if change == "add-row":
-            return np.concatenate([value, value[-1:]]) if value.size else np.zeros((1, *value.shape[1:]), value.dtype)
+            return (
+                np.concatenate([value, value[-1:]])
+                if value.size
+                else np.zeros((1, *value.shape[1:]), value.dtype)
+            )
         if change == "flatten":
             return value.reshape(-1)
         if change == "scalar":
@@ -187,11 +198,13 @@ def _run_child(saved: Saved, path: Path, header: bool = False) -> int:
                 acts = _acts(agent, saved.probes, saved.weights)
                 if acts == saved.actions:
                     code = SAME
-                elif _definition(agent) != saved.definition and all(agent.action_space.contains(a) for a in acts):
+                elif _definition(agent) != saved.definition and all(
+                    agent.action_space.contains(a) for a in acts
+                ):
                     code = REDEFINED
                 else:
                     code = OTHER_ACTIONS
-        except BaseException as error:  # noqa: BLE001 - reported to the parent, which fails the case
+        except BaseException as error:
             os.write(write, f"{type(error).__name__}: {error}"[:2000].encode())
         finally:
             os._exit(code)

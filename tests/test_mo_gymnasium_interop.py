@@ -93,7 +93,7 @@ def test_make_vec_batches_float32_reward_vectors_through_autoresets(env_id, vect
                 np.testing.assert_array_equal(rewards[i], np.zeros(k, dtype=np.float32))
                 single.reset()
                 continue
-            o, r, te, tr, _ = single.step(int(actions[i]))
+            _, r, te, tr, _ = single.step(int(actions[i]))
             np.testing.assert_array_equal(rewards[i], r)
             assert (terminated[i], truncated[i]) == (te, tr)
         ended = terminated | truncated

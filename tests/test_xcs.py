@@ -103,9 +103,7 @@ def test_xcs_learns_the_optimal_scalar_policy(env_id):
     needed = []
     for seed in range(10):
         env, ev = scalar_env(env_id), gym.make(env_id)
-        agent = XCS(
-            env.observation_space, env.action_space, config=XCSConfig(), seed=seed
-        )
+        agent = XCS(env.observation_space, env.action_space, config=XCSConfig(), seed=seed)
         solved = None
         for done in range(100, 2001, 100):
             agent.learn(env, 100)

@@ -60,8 +60,6 @@ def check_layout(layout: Sequence[str]) -> tuple[str, ...]:
     return rows
 
 
-
-
 def check_values(values: Sequence[float], expected: int, name: str) -> tuple[float, ...]:
     """Validate treasure values: ``expected`` finite positive numbers (positive keeps fronts exact)."""
     if isinstance(values, (str, bytes)) or not isinstance(values, Sequence | np.ndarray):
@@ -232,7 +230,9 @@ class GridWorld(TimeLimited, gym.Env):
         neighbors[:] = [info["neighbors"] for info in self._info]
         return TransitionTables(
             next_state=np.array([[o[0] for o in row] for row in outcomes], dtype=np.int64),
-            reward=np.stack([np.array([-1.0, self._final_values.get(c, 0.0)], dtype=np.float32) for c in self._cells]),
+            reward=np.stack(
+                [np.array([-1.0, self._final_values.get(c, 0.0)], dtype=np.float32) for c in self._cells]
+            ),
             terminal=np.array([c in self._final_values for c in self._cells]),
             observation=np.array(self._obs, dtype=np.int64 if self._obs_is_int else self._obs[0].dtype),
             cell=cells,

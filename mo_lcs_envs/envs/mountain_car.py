@@ -177,7 +177,11 @@ class MOMountainCarZeroThrottle(MountainCarEnv):
         bounds = [float(self.observation_space.low[0]), float(self.observation_space.high[0])]
         low, high = options.get("low", -0.6), options.get("high", -0.4)
         for name, value in (("low", low), ("high", high)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not bounds[0] <= value <= bounds[1]:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, numbers.Real)
+                or not bounds[0] <= value <= bounds[1]
+            ):
                 raise ValueError(
                     f"reset option {name!r} must be a position in [{bounds[0]}, {bounds[1]}] (the observation "
                     f"space), got {value!r}"

@@ -19,7 +19,12 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv
 
 from mo_lcs_envs.core.grid_world import COMPASS_MOVES, COMPASS_NAMES, GridWorld
-from mo_lcs_envs.core.validation import check_action, check_positive_int, check_render_mode, check_reset_options
+from mo_lcs_envs.core.validation import (
+    check_action,
+    check_positive_int,
+    check_render_mode,
+    check_reset_options,
+)
 
 Position = tuple[int, int]
 
