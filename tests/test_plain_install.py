@@ -20,7 +20,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import mo_lcs_envs  # noqa: F401  (registers the ids)
+import mo_lcs_envs
 from mo_lcs_envs.evaluation import evaluate
 
 PLAIN = os.environ.get("MO_LCS_PLAIN") == "1"
@@ -54,12 +54,13 @@ for name in %r:
         acts = [int(agent.act(o, np.array([w, 1 - w]))) for o in obs for w in (0.1, 0.5, 0.9)]
     out[name] = {"steps": [int(s) for s in history.steps], "acts": acts}
 print(json.dumps(out))
-""" % (AGENTS,)
+""" % (AGENTS,)  # noqa: UP031 - the script is full of braces
 
 
 def _make(name: str):
-    import agents
     from mo_gymnasium.wrappers import LinearReward
+
+    import agents
 
     cls = getattr(agents, name)
     env = gym.make("MOMaze4-v0")
@@ -88,7 +89,9 @@ def both_paths() -> tuple[dict, dict]:
     """The curves of every agent on the numpy path (here) and on the compiled path (the reference)."""
     if PLAIN:
         if not REFERENCE_PYTHON:
-            pytest.fail("MO_LCS_REFERENCE_PYTHON must name an interpreter with numba (make test-plain sets it)")
+            pytest.fail(
+                "MO_LCS_REFERENCE_PYTHON must name an interpreter with numba (make test-plain sets it)"
+            )
         mine, reference = _curves(sys.executable, no_numba=False), _curves(REFERENCE_PYTHON, no_numba=False)
     else:
         if importlib.util.find_spec("numba") is None:
@@ -143,7 +146,7 @@ BENCH_AGENTS = {
     "moxcs": [],
     "pareto-xcs": [],
     "pql": [],
-    "xcs": ["--config", json.dumps({"scalarize_weights": WEIGHTS})],
+    "xcs": ["--config", json.dumps({"scalarise_weights": WEIGHTS})],
     "q-learning": ["--config", json.dumps({"weights": WEIGHTS})],
 }
 

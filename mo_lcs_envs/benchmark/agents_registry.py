@@ -41,7 +41,7 @@ class AgentEntry:
     target: str | None = None
     # a scalar agent takes no reward_dim (docs/agents/index.md, the common interface) ...
     scalar: bool = False
-    # ... and may need the harness to scalarise the env's vector reward (agent_config["scalarize_weights"])
+    # ... and may need the harness to scalarise the env's vector reward (agent_config["scalarise_weights"])
     needs_scalar_reward: bool = False
     # what must be installed besides (the morl-baselines algorithms: "morl-baselines")
     requires: str | None = None

@@ -35,20 +35,20 @@ class StepCounter(gym.Wrapper):
 
 
 def make_learning_env(experiment: Experiment) -> tuple[gym.Env, dict[str, Any]]:
-    """The env the agent learns in and the agent's own config: ``agent_config["scalarize_weights"]``
+    """The env the agent learns in and the agent's own config: ``agent_config["scalarise_weights"]``
     (required by agents that learn scalar rewards, such as XCS) wraps the env in MO-Gymnasium's
     ``LinearReward``."""
     env = experiment.make_env()
     config = dict(experiment.agent_config)
-    weights = config.pop("scalarize_weights", None)
+    weights = config.pop("scalarise_weights", None)
     vector = getattr(env.unwrapped, "reward_dim", 1) > 1
     if vector and (weights is not None or agents_registry.needs_scalar_reward(experiment.agent)):
         from mo_gymnasium.wrappers import LinearReward  # pyright: ignore[reportPrivateImportUsage]
 
         if weights is None:
             raise ValueError(
-                f"agent {experiment.agent!r} learns a scalar reward: give agent_config['scalarize_weights'] "
-                "(on the command line: --config '{\"scalarize_weights\": [0.5, 0.5]}') "
+                f"agent {experiment.agent!r} learns a scalar reward: give agent_config['scalarise_weights'] "
+                "(on the command line: --config '{\"scalarise_weights\": [0.5, 0.5]}') "
                 f"for the {env.unwrapped.reward_dim} objectives of {experiment.env_id}"
             )
         env = LinearReward(env, weight=np.asarray(weights, dtype=np.float32))

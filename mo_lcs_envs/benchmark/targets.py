@@ -99,7 +99,9 @@ class Target:
             return REPRODUCED
         # a threshold the thesis' figure stays on the worse side of ("fluctuates below 100 %", "130
         # never found"): crossing it the ``better`` way beats the figure
-        if (self.better == "higher" and ours >= self.value) or (self.better == "lower" and ours <= self.value):
+        if (self.better == "higher" and ours >= self.value) or (
+            self.better == "lower" and ours <= self.value
+        ):
             return BEATEN
         return MISSED
 

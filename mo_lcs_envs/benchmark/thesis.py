@@ -123,7 +123,7 @@ _add(
         env_id="MODeepSeaTreasureCorridor-v0",
         agent="xcs",
         # §4.5.3 does not say how XCS's scalar reward is formed: the two objectives are summed
-        agent_config={"preset": "thesis_dstc", "scalarize_weights": (0.5, 0.5)},
+        agent_config={"preset": "thesis_dstc", "scalarise_weights": (0.5, 0.5)},
         problems=3000,
         weights=((0.5, 0.5),),
         name="ch4-dstc-xcs",
@@ -297,7 +297,7 @@ _add(
     _thesis(
         env_id="MOMountainCarZeroThrottle-v0",
         agent="xcs",
-        agent_config={"preset": "thesis_mountain_car", "scalarize_weights": (1.0, 0.0)},
+        agent_config={"preset": "thesis_mountain_car", "scalarise_weights": (1.0, 0.0)},
         problems=200,
         eval_every=5,
         gamma=0.99,  # §6.4's gamma: the presets learn with it, so the returns are scored with it too
@@ -312,7 +312,7 @@ _add(
     _thesis(
         env_id="MOMountainCarZeroThrottle-v0",
         agent="q-learning",
-        agent_config={"scalarize_weights": (1.0, 0.0)},
+        agent_config={"scalarise_weights": (1.0, 0.0)},
         problems=200,
         eval_every=5,
         gamma=0.99,  # §6.4's gamma: the presets learn with it, so the returns are scored with it too

@@ -121,7 +121,7 @@ CHECK_EXPERIMENTS: dict[str, Experiment] = {
             agent="q-learning",
             # greedy from an optimistic 0 (the true values are below -50): exploring comes from the start
             agent_config={
-                "scalarize_weights": (1.0, 0.0),
+                "scalarise_weights": (1.0, 0.0),
                 "alpha": 0.1,
                 "gamma": 0.99,
                 "epsilon": 0.0,
