@@ -168,8 +168,9 @@ def test_xcs_solves_coinrun_in_seven_decisions(tmp_path):
 
 @pytest.mark.slow
 @not_met(
-    "63.6 % on Env1, 45.5 % on Env5 (best variant, gamma 0.95: 69.7 / 99.1 %): Env1's far coin needs the same "
-    "aliased route (docs/agents/moxcs.md)"
+    "63.6 % on Env1, 45.5 % on Env5 with the presets; the traced variant of benchmarks/RESULTS.md (gamma "
+    "0.97, trace_lambda 1, trace_cut) 61.8 / 72.7 % scored at this experiment's gamma 0.9, and 99.1 / 100 % "
+    "only when each weight's coin is read off the front at its own gamma 0.97"
 )
 def test_moxcs_reaches_both_step_vs_reward_coins(tmp_path):
     """After 500 problems, >= 98 % of the greedy episodes reach the near coin for time-heavy weights and
@@ -204,3 +205,63 @@ def test_xcs_mountain_car_steps_to_goal(tmp_path):
     """XCS scalarised to steps, discretising and binary wrappers, 200 problems: the median over 10 seeds
     of the steps of the greedy episode from the start is <= 160."""
     _assert_checks(tmp_path, ("ch6-mountaincar-xcs",), seeds=10, workers=2)
+
+
+# ------------------------------------------------- slow: the second-pass targets, on the floored cell
+def _assert_targets(tmp_path: Path, names: tuple[str, ...], target: Target, **run) -> None:
+    """Run each experiment of ``names`` through the harness (``run`` overriding its settings) and assert
+    ``target`` on its stored seeds."""
+    failures = []
+    for name in names:
+        experiment, results, _ = run_checks(name, tmp_path / name, **run)
+        got = measure(target, experiment, results)
+        print(name, target.text(), "per seed:", got.values, "->", got.aggregate, got.verdict)
+        if got.verdict != REPRODUCED:
+            failures.append(f"{name}: {target.text()}: {got.aggregate}")
+    assert not failures, failures
+
+
+COINRUN_XCS = ("ch5-coinrun-env1-xcs", "ch5-coinrun-env5-xcs")
+# The best variant measured (benchmarks/RESULTS.md, "XCS on CoinRun"): lambda-returns cut at a
+# non-greedy action, less exploration, a shorter horizon and fully specific covering.
+COINRUN_XCS_TRACED = {"trace_lambda": 1.0, "trace_cut": True, "p_explore": 0.2, "gamma": 0.8, "p_hash": 0.0}
+
+
+@pytest.mark.slow
+@not_met(
+    "the presets: 4/10 on Env1 and 4/10 on Env5 after 300 problems (tabular Q-learning: 3/10, 5/10); the "
+    "best variant (COINRUN_XCS_TRACED) 7/10 and 9/10 (benchmarks/RESULTS.md)"
+)
+def test_xcs_reaches_the_coin_in_seven_decisions_after_300_problems(tmp_path):
+    """After 300 problems, >= 95 % of the greedy episodes from the start collect the coin in <= 7
+    decisions (thesis observation, markers and floored cell; presets, 10 seeds)."""
+    target = Target("coin_within:7", ">=", 0.95, at=300, over="mean", source="project")
+    _assert_targets(tmp_path, COINRUN_XCS, target, seeds=10, problems=300, workers=2)
+
+
+@pytest.mark.slow
+@not_met("the presets: 2/10 on Env1 and 4/10 on Env5 after 100 problems; the best variant 4/10, 3/10")
+def test_xcs_on_neighbors_markov_reaches_the_coin_within_100_problems(tmp_path):
+    """With ``obs_mode="neighbors_markov"``: the same share after 100 problems (presets, 10 seeds)."""
+    target = Target("coin_within:7", ">=", 0.95, at=100, over="mean", source="project")
+    for name in COINRUN_XCS:
+        env_kwargs = {**EXPERIMENTS[name].env_kwargs, "obs_mode": "neighbors_markov"}
+        _assert_targets(tmp_path, (name,), target, seeds=10, problems=100, workers=2, env_kwargs=env_kwargs)
+
+
+@pytest.mark.slow
+@not_met(
+    "median 183 steps at 1000 problems with the preset (seed 0); 135.0 at 1000 and at 3000 with greedy "
+    "explore problems, beta 0.1 and trace_lambda 0.9 (bench protocol, 5 random starts; "
+    "benchmarks/RESULTS.md): <= 150 at 1000 met by that variant, <= 130 at 3000 not"
+)
+def test_xcs_mountain_car_steps_within_1000_and_3000_problems(tmp_path):
+    """XCS scalarised to steps with the thesis wrappers: the median over 10 seeds of the greedy episode's
+    steps to the goal is <= 150 after 1,000 problems and <= 130 after 3,000 (tabular Q-learning on the
+    same bins: 160.5 and 134.5)."""
+    name = "ch6-mountaincar-xcs"
+    within = {1000: Target("steps", "<=", 150.0, at=1000, source="project")}
+    within[3000] = Target("steps", "<=", 130.0, at=3000, source="project")
+    for problems, target in within.items():
+        run = {"seeds": 10, "problems": problems, "workers": 2, "eval_every": 100}  # the curve every 100
+        _assert_targets(tmp_path / str(problems), (name,), target, **run)

@@ -178,7 +178,7 @@ def run_checks(
     agent_config: dict[str, Any] | None = None,
     **fields: Any,
 ) -> tuple[Experiment, list[dict[str, Any]], list[tuple[Target, Measured]]]:
-    """Run experiment ``name`` into ``out`` (``seeds`` seeds, at most ``problems`` problems, its agent
+    """Run experiment ``name`` into ``out`` (``seeds`` seeds, ``problems`` problems, its agent
     config updated with ``agent_config`` and its other ``fields`` replaced) and measure the project's
     checks on it: ``(the experiment run, its seed results, [(check, measured)])``, what the slow tests
     assert."""
@@ -187,6 +187,8 @@ def run_checks(
     from mo_lcs_envs.benchmark.thesis import EXPERIMENTS
 
     data = reduced(EXPERIMENTS[name], seeds, problems).to_dict()
+    if problems is not None and data["problems"] is not None and problems > data["problems"]:
+        data["problems"] = problems  # a longer run than the experiment's own: its eval_every kept
     data["agent_config"] = {**data["agent_config"], **(agent_config or {})}
     experiment = Experiment.from_dict({**data, **fields})
     runner.run(experiment, out, workers=workers, progress=False, plots=False, log=lambda _: None)
