@@ -438,7 +438,7 @@ class MOXCSConfig(_TraceFields):
 
         The thesis' first objective is time: §5.6.2's design ("the two objectives are to minimize the
         steps ... and to maximize the long-term payoff") and the chapter summary name steps first (only
-        §5.2.2 names the coin first). The tuples here are in SPEC's reward order, [coin, time]:
+        §5.2.2 names the coin first). The tuples here are in the envs' reward order, [coin, time]:
         ``p_i=(20, 0.2)``, optimistic on the coin."""
         return cls(**_COINRUN, **_THREE_WEIGHTS, n=8_000_000, p_i=(20.0, 0.2), epsilon_i=(0.001, 0.0001),
                    f_i=(10.0, 10.0))  # fmt: skip
