@@ -69,6 +69,20 @@ def test_task_metrics_read_coins_goals_and_treasures():
         Target("op:1", ">=", 1.0)
 
 
+def test_op_start_scores_the_episodes_from_the_start_against_its_front():
+    """%OP from the start cell: a weight counts when its return attains the front's best for it."""
+    facts = {"front_start": ((-1.0, 1.0), (-3.0, 10.0))}
+    row = {"weights": [[1.0, 0.0], [0.0, 1.0], [0.5, 0.5]], "returns_start": [[-1.0, 1.0]] * 3}
+    assert metric_function("op_start")(row, facts) == pytest.approx(1 / 3)  # only the time-heavy weight
+    row["returns_start"] = [[-1.0, 1.0], [-3.0, 10.0], [-3.0, 10.0]]
+    assert metric_function("op_start")(row, facts) == 1.0
+    assert np.isnan(metric_function("op_start")(row, {"front_start": None}))  # a random-start env
+    experiment = EXPERIMENTS["ch4-dst-pql"]
+    assert len(env_facts(experiment)["front_start"]) == len(
+        gym.make("MODeepSeaTreasure-v0").unwrapped.pareto_front(0.85)
+    )
+
+
 def test_target_verdicts():
     assert Target("op", ">=", 1.0).verdict(1.0) == "reproduced"
     assert Target("op", ">=", 1.0).verdict(0.99) == "missed"

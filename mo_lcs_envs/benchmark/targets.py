@@ -182,8 +182,27 @@ def _treasures(row: Mapping[str, Any], parameter: str, facts: Mapping[str, Any])
     return float(len({round(v, 9) for v in returns[:, 1].tolist() if v > 0}))
 
 
+def _op_start(row: Mapping[str, Any], parameter: str, facts: Mapping[str, Any]) -> float:
+    """%OP (a fraction) of the greedy episodes from the start cell only, as the thesis tests Deep Sea
+    Treasure and its corridor ("each trail starts from the top left state", §4.5.1): the share of the
+    evaluation weights whose return from the start attains the best scalarised value of the start's
+    front (:func:`mo_lcs_envs.evaluation.protocol.attains`)."""
+    front = facts.get("front_start")
+    if front is None or "returns_start" not in row:
+        return math.nan
+    from mo_lcs_envs.evaluation.protocol import attains
+
+    points = np.asarray(front, dtype=np.float64)
+    hits = [
+        attains(float(np.dot(w, reached)), float((points @ w).max()))
+        for w, reached in zip(np.asarray(row["weights"]), np.asarray(row["returns_start"]), strict=True)
+    ]
+    return float(np.mean(hits)) if hits else math.nan
+
+
 TASK_METRICS: dict[str, Callable[[Mapping[str, Any], str, Mapping[str, Any]], float]] = {
     "op_weight": _op_weight,
+    "op_start": _op_start,
     "steps": _steps,
     "coin_within": _coin_within,
     "coin_of_front": _coin_of_front,
@@ -203,6 +222,17 @@ def metric_function(metric: str) -> Callable[[Mapping[str, Any], Mapping[str, An
     return lambda row, facts: float(row[name]) if name in row else math.nan
 
 
+def _start_front(base: Any, gamma: float) -> tuple[tuple[float, ...], ...] | None:
+    """The Pareto front from the start cell of a grid world with a fixed start, else ``None``."""
+    if not hasattr(base, "open_cells") or not hasattr(base, "pareto_front"):
+        return None
+    try:
+        front = base.pareto_front(gamma)
+    except ValueError:  # a random start: no single start front
+        return None
+    return tuple(tuple(float(v) for v in point) for point in np.asarray(front, dtype=np.float64))
+
+
 @lru_cache(maxsize=64)
 def _facts(experiment_json: str) -> dict[str, Any]:
     import json
@@ -219,6 +249,7 @@ def _facts(experiment_json: str) -> dict[str, Any]:
         return {
             "max_steps": int(spec.max_episode_steps) if spec and spec.max_episode_steps else math.inf,
             "coin_values": tuple(float(v) for v in values.values()),
+            "front_start": _start_front(base, experiment.gamma),
         }
     finally:
         env.close()

@@ -22,6 +22,7 @@ from mo_lcs_envs.benchmark.experiment import Experiment
 from mo_lcs_envs.benchmark.targets import Measured, Target, measure
 
 # ------------------------------------------------------------------------- the thesis' own figures
+_FROM_THE_START = "%OP of the greedy episodes from the start cell, as the thesis tests it (§4.5.1)"
 TARGETS: dict[str, Target] = {
     # §3.4, Figs 3.5-3.7: MO-XCS's %OP "fluctuates below 100 %" on every maze, for every combination
     **{
@@ -35,9 +36,12 @@ TARGETS: dict[str, Target] = {
         f"ch4-maze{maze}-moxcs": Target("op_weight:1", ">=", 1.0, at=at)
         for maze, at in (("4", 400), ("5", 550), ("6", 550))
     },
-    "ch4-dstc-moxcs": Target("op", ">=", 1.0, at=50),
-    "ch4-dst-moxcs": Target("op", ">=", 1.0, at=50),
-    "ch4-dst-pql": Target("op", ">=", 1.0, at=100),
+    # §4.5.1-4.5.2: "in the testing process, each trail starts from the top left state": %OP from the
+    # start cell (on DST the thesis adds that its trials "include many trails that only go from state
+    # (1,1) to (1,2)")
+    "ch4-dstc-moxcs": Target("op_start", ">=", 1.0, at=50, note=_FROM_THE_START),
+    "ch4-dst-moxcs": Target("op_start", ">=", 1.0, at=50, note=_FROM_THE_START),
+    "ch4-dst-pql": Target("op_start", ">=", 1.0, at=100, note=_FROM_THE_START),
     "ch4-dstc-xcs": Target("cardinality", "==", 1.0),
     "ch4-trifinal-moxcs": Target("cardinality", "==", 2.0, better="higher"),
     "ch4-multimaze-moxcs": Target(
