@@ -172,7 +172,7 @@ def test_coinrun_route_count_of_env5(monkeypatch):
 
 # ------------------------------------------------------------------------------------------- slow
 @pytest.mark.slow
-@not_met("0/10 on Env1, 3/10 on Env5: the neighbors code aliases the 7-decision route (docs/agents/xcs.md)")
+@not_met("2/10 on Env1, 2/10 on Env5: the neighbors code aliases the 7-decision route (docs/agents/xcs.md)")
 def test_xcs_solves_coinrun_in_seven_decisions(tmp_path):
     """After 100 problems, >= 95 % of the greedy episodes from the start collect the coin in <= 7
     decisions, on Env1 and Env5 (thesis preset, 10 seeds)."""
@@ -243,8 +243,8 @@ COINRUN_XCS_TRACED = {"trace_lambda": 1.0, "trace_cut": True, "p_explore": 0.2, 
 
 @pytest.mark.slow
 @not_met(
-    "the presets: 4/10 on Env1 and 4/10 on Env5 after 300 problems (tabular Q-learning: 3/10, 5/10); the "
-    "best variant (COINRUN_XCS_TRACED) 7/10 and 9/10 (benchmarks/RESULTS.md)"
+    "the presets: 5/10 on Env1 and 4/10 on Env5 after 300 problems; on the bench protocol of "
+    "benchmarks/RESULTS.md tabular Q-learning 3/10, 5/10 and the best variant (COINRUN_XCS_TRACED) 7/10, 9/10"
 )
 def test_xcs_reaches_the_coin_in_seven_decisions_after_300_problems(tmp_path):
     """After 300 problems, >= 95 % of the greedy episodes from the start collect the coin in <= 7
@@ -254,13 +254,23 @@ def test_xcs_reaches_the_coin_in_seven_decisions_after_300_problems(tmp_path):
 
 
 @pytest.mark.slow
-@not_met("the presets: 2/10 on Env1 and 4/10 on Env5 after 100 problems; the best variant 4/10, 3/10")
+@not_met(
+    "the presets: 3/10 on Env1 and 5/10 on Env5 after 100 problems (bench protocol: 2/10, 4/10; best variant 4/10, "
+    "3/10)"
+)
 def test_xcs_on_neighbors_markov_reaches_the_coin_within_100_problems(tmp_path):
     """With ``obs_mode="neighbors_markov"``: the same share after 100 problems (presets, 10 seeds)."""
     target = Target("coin_within:7", ">=", 0.95, at=100, over="mean", source="project")
+    failures = []
     for name in COINRUN_XCS:
         env_kwargs = {**EXPERIMENTS[name].env_kwargs, "obs_mode": "neighbors_markov"}
-        _assert_targets(tmp_path, (name,), target, seeds=10, problems=100, workers=2, env_kwargs=env_kwargs)
+        try:
+            _assert_targets(
+                tmp_path, (name,), target, seeds=10, problems=100, workers=2, env_kwargs=env_kwargs
+            )
+        except AssertionError as error:  # measure both levels before failing
+            failures.append(str(error))
+    assert not failures, failures
 
 
 @pytest.mark.slow
