@@ -103,7 +103,11 @@ class LCSAgent:
         kwargs: dict[str, Any] = {"config": self.config}
         if self.kind != "xcs":
             kwargs["reward_dim"] = self.reward_dim
-        return {"observation_space": self.observation_space, "action_space": self.action_space, "kwargs": kwargs}
+        return {
+            "observation_space": self.observation_space,
+            "action_space": self.action_space,
+            "kwargs": kwargs,
+        }
 
     # hooks for the subclasses
     def _weighting(self) -> Weighting:

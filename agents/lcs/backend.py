@@ -250,7 +250,11 @@ def prepare(agent: Any) -> None:
 
 
 def _start_helper(agent: Any, key: str) -> Any:
-    request = {"key": key, "class": (type(agent).__module__, type(agent).__qualname__), **agent._rebuild_args()}
+    request = {
+        "key": key,
+        "class": (type(agent).__module__, type(agent).__qualname__),
+        **agent._rebuild_args(),
+    }
     log = tempfile.TemporaryFile()  # noqa: SIM115 - the helper writes it until refresh() reads and closes it
     helper = subprocess.Popen(
         [sys.executable, "-m", "agents.lcs._warmup"],

@@ -91,7 +91,9 @@ class Ternary:
         past the last attribute, and a value bit only where the care bit is set."""
         unused = ~self.pack(np.ones(self.n_bits, dtype=np.int64))
         if ((a & unused) != 0).any():
-            raise ValueError(f"saved conditions have care bits past the {self.n_bits} bits of the observation")
+            raise ValueError(
+                f"saved conditions have care bits past the {self.n_bits} bits of the observation"
+            )
         if ((b & ~a) != 0).any():
             raise ValueError("saved conditions have value bits under don't-care ('#') positions")
 

@@ -68,11 +68,15 @@ def check(agent: Any, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> tu
     t = loading.number(meta, "t", 0)
     next_uid = loading.number(meta, "next_uid", 1)
     rows = arrays.get("pop_num", np.zeros(0)).shape[0] if np.ndim(arrays.get("pop_num")) == 1 else -1
-    loading.require(1 <= rows <= pop.capacity_max, f"saved population has {rows} slots, not 1 to {pop.capacity_max}")
+    loading.require(
+        1 <= rows <= pop.capacity_max, f"saved population has {rows} slots, not 1 to {pop.capacity_max}"
+    )
     for name in ("cond_a", "cond_b"):
         field = loading.array(arrays, f"pop_{name}", "int", (rows, pop.cond_width))
         expected = np.dtype(pop.cond_dtype)
-        loading.require(field.dtype == expected, f"saved field 'pop_{name}' has dtype {field.dtype}, expected {expected}")
+        loading.require(
+            field.dtype == expected, f"saved field 'pop_{name}' has dtype {field.dtype}, expected {expected}"
+        )
     num = loading.array(arrays, "pop_num", "int", (rows,), low=0, high=n_max)
     loading.require(int(num.sum()) <= n_max, f"saved numerosities sum to {int(num.sum())}, above N = {n_max}")
     live = num > 0
@@ -85,7 +89,10 @@ def check(agent: Any, meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> tu
     loading.array(arrays, "pop_eps", "float", (rows, core.k), low=0.0)
     loading.array(arrays, "pop_fit", "float", (rows, core.k), low=0.0)
     uid = loading.array(arrays, "pop_uid", "int", (rows,), low=0, below=next_uid)
-    loading.require(bool((uid[live] > 0).all()) and not uid[~live].any(), "saved field 'pop_uid' has a zero uid on a classifier or a uid on a free slot")
+    loading.require(
+        bool((uid[live] > 0).all()) and not uid[~live].any(),
+        "saved field 'pop_uid' has a zero uid on a classifier or a uid on a free slot",
+    )
     loading.require(np.unique(uid[live]).size == int(live.sum()), "saved field 'pop_uid' repeats a uid")
     core.rep.check_conditions(arrays["pop_cond_a"][live], arrays["pop_cond_b"][live])
     for name in ("lo", "hi", "z_star"):  # +-inf until the first payoff of an objective is seen
