@@ -15,7 +15,7 @@ from mo_lcs_envs.benchmark import agents_registry
 from mo_lcs_envs.benchmark.experiment import Experiment
 from mo_lcs_envs.benchmark.store import RESULTS_VERSION, UNSTORED
 from mo_lcs_envs.benchmark.threads import DEFAULT_THREADS, pin_torch
-from mo_lcs_envs.evaluation.protocol import blame_agent, check_weights, evaluate
+from mo_lcs_envs.evaluation.protocol import check_weights, evaluate, in_agent
 
 
 class StepCounter(gym.Wrapper):
@@ -137,11 +137,8 @@ def learn_until(agent: Any, env: StepCounter, experiment: Experiment, checkpoint
 
 
 def _learn(agent: Any, env: gym.Env, *args: Any, **kwargs: Any) -> None:
-    try:
+    with in_agent("learn(env, ...)"):
         agent.learn(env, *args, **kwargs)
-    except Exception as error:
-        blame_agent(error, "learn(env, ...)")
-        raise
 
 
 def run_seed(

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any, Protocol
 
 import gymnasium as gym
@@ -51,11 +51,17 @@ class Agent(Protocol):
     def act(self, obs: Any, weights: np.ndarray) -> Any: ...
 
 
-def blame_agent(error: BaseException, method: str) -> None:
-    """Mark ``error`` as raised inside the agent's ``method`` (the innermost call marks it first)."""
-    if raised_in_agent(error) is None:
-        with contextlib.suppress(AttributeError):  # an exception type without a __dict__: left unmarked
-            setattr(error, RAISED_IN_AGENT, method)
+@contextlib.contextmanager
+def in_agent(method: str) -> Iterator[None]:
+    """Mark an exception raised in the block as raised inside the agent's ``method`` (the innermost
+    block marks it first), so that a caller reports it as the agent's error."""
+    try:
+        yield
+    except Exception as error:
+        if raised_in_agent(error) is None:
+            with contextlib.suppress(AttributeError):  # an exception type without a __dict__: unmarked
+                setattr(error, RAISED_IN_AGENT, method)
+        raise
 
 
 def raised_in_agent(error: BaseException) -> str | None:
@@ -146,11 +152,8 @@ def _episode(
     act = agent.act
 
     def choose(obs: Any) -> Any:
-        try:
+        with in_agent("act(obs, weights)"):
             return act(obs, weights.copy())
-        except Exception as error:
-            blame_agent(error, "act(obs, weights)")
-            raise
 
     return _run_episode(env, choose, options, seed, gamma, actions)
 
@@ -427,11 +430,8 @@ def _agent_set(
         targets = as_points(front)
     else:
         obs, _ = env.reset(seed=seed, options=options)
-        try:
+        with in_agent("predict_front(obs)"):
             predicted = agent.predict_front(obs)
-        except Exception as error:
-            blame_agent(error, "predict_front(obs)")
-            raise
         targets = _distinct(as_points(predicted, name=f"{type(agent).__name__}.predict_front()"))
         if targets.shape[0] == 0:
             return np.zeros((0, reward_dim))
@@ -461,11 +461,8 @@ def _tracked_return(
     target = np.array(point, dtype=np.float64)
 
     def choose(obs: Any) -> Any:
-        try:
+        with in_agent("track(obs, target)"):
             return track(obs, target.copy())
-        except Exception as error:
-            blame_agent(error, "track(obs, target)")
-            raise
 
     def observe(values: list[float]) -> None:
         nonlocal target
