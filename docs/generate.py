@@ -620,16 +620,21 @@ def rollout_frames(row: EnvRow) -> list[np.ndarray]:
             start = max(walks, key=lambda cell: (len(walks[cell]), cell))
             obs, _ = env.reset(seed=RENDER_SEED, options={"start": start})
             actions, every = walks[start], 1
-        frames = [env.render()]
-        for k, action in enumerate(actions, start=1):
-            *_, terminated, truncated, _ = env.step(action)
-            if k % every == 0 or terminated or truncated:
-                frames.append(env.render())
-            if terminated or truncated:
-                break
-        return frames
+        return _replay(env, actions, every)
     finally:
         env.close()
+
+
+def _replay(env: gym.Env, actions: Iterable[int], every: int) -> list[np.ndarray]:
+    """The frame after reset, then one every ``every`` steps of ``actions`` and the last one."""
+    frames = [env.render()]
+    for k, action in enumerate(actions, start=1):
+        *_, terminated, truncated, _ = env.step(action)
+        if k % every == 0 or terminated or truncated:
+            frames.append(env.render())
+        if terminated or truncated:
+            break
+    return frames
 
 
 def _shortest_to_best(grid: Any, cell: tuple[int, int]) -> list[int]:
@@ -675,15 +680,7 @@ def _coinrun_rollout(env_id: str) -> list[np.ndarray]:
     raw = gym.make(env_id, sub_actions=(1, 0), render_mode="rgb_array", max_episode_steps=10_000)
     try:
         raw.reset(seed=RENDER_SEED)
-        frames = [raw.render()]
-        steps = [a for action in route for a in [action] * n1 + [0] * n2]
-        for k, action in enumerate(steps, start=1):
-            *_, terminated, truncated, _ = raw.step(action)
-            if k % 2 == 0 or terminated or truncated:
-                frames.append(raw.render())
-            if terminated or truncated:
-                break
-        return frames
+        return _replay(raw, [a for action in route for a in [action] * n1 + [0] * n2], 2)
     finally:
         raw.close()
 
