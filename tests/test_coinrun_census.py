@@ -20,26 +20,19 @@ from mo_lcs_envs.envs.coinrun import engine as eng
 from mo_lcs_envs.envs.coinrun.env import CoinRun
 from mo_lcs_envs.envs.coinrun.observations import View
 from mo_lcs_envs.envs.coinrun.search import decide
+from mo_lcs_envs.registration import COINRUN_IDS
 
 ROOT = Path(__file__).resolve().parents[1]
 RIGHT, JUMP = eng.RIGHT, eng.JUMP
-#: The ids whose census takes a second or two (Multi-Coin and Action Bias take up to minutes: slow).
-FAST_IDS = [
-    "CoinRun-Env1-v0",
-    "CoinRun-Env5-v0",
-    "MOCoinRunStepVsReward-Env1-v0",
-    "MOCoinRunStepVsReward-Env5-v0",
-    "MOCoinRunJumpBlock-Block4-v0",
-    "MOCoinRunJumpBlock-Block7-v0",
-    "MOCoinRunJumpLeft-Env1-v0",
-    "MOCoinRunJumpLeft-Env5-v0",
-]
+#: The ids whose census takes up to minutes (Multi-Coin and Action Bias): slow; the others take a second
+#: or two.
 SLOW_IDS = [
     "MOCoinRunMultiCoin-Env1-v0",
     "MOCoinRunMultiCoin-Env5-v0",
     "MOCoinRun-Env1-v0",
     "MOCoinRun-Env5-v0",
 ]
+FAST_IDS = sorted(COINRUN_IDS - set(SLOW_IDS))
 
 
 @functools.cache
